@@ -1,0 +1,93 @@
+// Builds the project: the C core to WebAssembly (clang and wasm-ld from @yowasp/clang, run
+// inside Node: no system compiler, no Emscripten), and the TypeScript sources to dist/.
+//   node scripts/build.mjs              build everything
+//   node scripts/build.mjs --if-needed  skip when dist/ is newer than every source
+import { readFileSync, writeFileSync, mkdirSync, readdirSync, statSync, existsSync, rmSync } from 'node:fs';
+import { join, dirname, relative } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { execFileSync } from 'node:child_process';
+
+const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+const dist = join(root, 'dist');
+const stamp = join(dist, '.build-stamp');
+
+/** C sources of the wasm module, in link order. alloc_wasm.c exists only in the wasm build. */
+export const CORE_SOURCES = ['grid.c', 'orders.c', 'thesis.c'];
+const WASM_ONLY = ['alloc_wasm.c'];
+/** Flags shared by the wasm and native builds: strict C11, no FMA contraction, so that
+ * wasm and native round alike and the NumPy reference can be matched. */
+export const C_FLAGS = ['-std=c11', '-O3', '-ffp-contract=off', '-Wall', '-Wextra', '-Werror'];
+
+function walk(dir, ext) {
+  if (!existsSync(dir)) return [];
+  const out = [];
+  for (const name of readdirSync(dir)) {
+    const p = join(dir, name);
+    if (statSync(p).isDirectory()) out.push(...walk(p, ext));
+    else if (ext.some((e) => name.endsWith(e))) out.push(p);
+  }
+  return out;
+}
+
+function newestMtime(files) {
+  return Math.max(0, ...files.map((f) => statSync(f).mtimeMs));
+}
+
+async function buildWasm() {
+  const { runClang } = await import('@yowasp/clang');
+  const files = {};
+  for (const f of [...CORE_SOURCES, ...WASM_ONLY, 'cloudview.h', 'internal.h']) {
+    files[f] = readFileSync(join(root, 'wasm', f), 'utf8');
+  }
+  const args = ['clang', '--target=wasm32-wasip1', ...C_FLAGS, '-nostartfiles',
+    '-Wl,--no-entry', '-Wl,--strip-debug', ...CORE_SOURCES, ...WASM_ONLY, '-lm', '-o', 'cloudview.wasm'];
+  const out = await runClang(args, files);
+  const wasm = out['cloudview.wasm'];
+  if (!wasm) throw new Error('clang produced no cloudview.wasm');
+  const mod = await WebAssembly.compile(wasm);
+  const imports = WebAssembly.Module.imports(mod);
+  if (imports.length) {
+    throw new Error(`cloudview.wasm must have no imports, has: ${imports.map((i) => `${i.module}.${i.name}`).join(', ')}`);
+  }
+  writeFileSync(join(dist, 'cloudview.wasm'), wasm);
+  return wasm.length;
+}
+
+async function buildTs() {
+  const esbuild = await import('esbuild');
+  const entries = walk(join(root, 'src'), ['.ts']);
+  // One output file per source (no bundling) so dist/ mirrors src/ for Node and the tests.
+  await esbuild.build({
+    entryPoints: entries, outdir: dist, outbase: join(root, 'src'),
+    format: 'esm', platform: 'neutral', target: 'es2022', bundle: false, logLevel: 'warning',
+  });
+  // The page: one bundle (no runtime dependencies; the worker is bundled separately).
+  const app = join(root, 'src', 'app', 'main.ts');
+  if (existsSync(app)) {
+    await esbuild.build({
+      entryPoints: { 'app': app, ...(existsSync(join(root, 'src', 'app', 'worker.ts')) ? { 'worker': join(root, 'src', 'app', 'worker.ts') } : {}) },
+      outdir: join(dist, 'public'), bundle: true, format: 'esm', platform: 'browser', target: 'es2022',
+      sourcemap: true, logLevel: 'warning',
+    });
+  }
+  return entries.length;
+}
+
+function typecheck() {
+  execFileSync(process.execPath, [join(root, 'node_modules', 'typescript', 'bin', 'tsc'), '-p', root], { stdio: 'inherit' });
+}
+
+const ifNeeded = process.argv.includes('--if-needed');
+const sources = [...walk(join(root, 'src'), ['.ts']), ...walk(join(root, 'wasm'), ['.c', '.h']),
+  join(root, 'scripts', 'build.mjs'), join(root, 'package.json')];
+if (ifNeeded && existsSync(stamp) && statSync(stamp).mtimeMs >= newestMtime(sources)) {
+  process.exit(0);
+}
+rmSync(dist, { recursive: true, force: true });
+mkdirSync(dist, { recursive: true });
+const t0 = performance.now();
+const bytes = await buildWasm();
+const count = await buildTs();
+typecheck();
+writeFileSync(stamp, new Date().toISOString());
+console.log(`build: cloudview.wasm ${bytes} bytes, ${count} TypeScript modules, ${((performance.now() - t0) / 1000).toFixed(1)} s (${relative(process.cwd(), dist) || '.'})`);

@@ -1,0 +1,95 @@
+// The one grid type every reader returns, and the error every reader throws.
+
+/** Value types a file can store; readers convert every value to float32. */
+export type ValueType =
+  | 'int8' | 'uint8' | 'int16' | 'uint16' | 'int32' | 'uint32' | 'float32' | 'float64';
+
+export interface Grid {
+  /** Voxel counts [nx, ny, nz]; value index i + nx*(j + ny*k) (x fastest). */
+  dims: [number, number, number];
+  /** Values as stored (converted to float32, not clamped), length nx*ny*nz. */
+  data: Float32Array;
+  /** The type the file stored the values in. */
+  valueType: ValueType;
+  /** Per-axis voxel spacing in the file's units; [1, 1, 1] when the file gives none. */
+  spacing: [number, number, number];
+  /** Reader that produced it: 'nrrd', 'raw', ... */
+  format: string;
+  /** File name, for messages. Always shown as text, never as HTML. */
+  name: string;
+  /** Header fields the reader kept (units, encoding, ...). */
+  meta: Record<string, string>;
+}
+
+/**
+ * A clear, structured error for bad input: which file, which field, what was expected and
+ * what was found. Readers throw only this (never a bare TypeError or RangeError).
+ */
+export class GridError extends Error {
+  readonly file: string;
+  readonly field: string;
+  readonly expected?: string;
+  readonly found?: string;
+  constructor(file: string, field: string, problem: string, expected?: string, found?: string) {
+    const detail = expected !== undefined || found !== undefined
+      ? ` (expected ${expected ?? '?'}, found ${found ?? '?'})`
+      : '';
+    super(`${file}: ${field}: ${problem}${detail}`);
+    this.name = 'GridError';
+    this.file = file;
+    this.field = field;
+    this.expected = expected;
+    this.found = found;
+  }
+}
+
+/** Largest grid a reader accepts (voxels); the wasm heap tops out at 4 GiB and shading needs 16 B/voxel. */
+export const MAX_VOXELS = 2 ** 28;
+
+/** Checks dims are positive integers whose product fits in memory; returns the voxel count. */
+export function checkDims(file: string, field: string, dims: readonly number[]): number {
+  if (dims.length !== 3) {
+    throw new GridError(file, field, 'wrong number of dimensions', '3', String(dims.length));
+  }
+  let n = 1;
+  for (const d of dims) {
+    if (!Number.isSafeInteger(d) || d < 1) {
+      throw new GridError(file, field, 'each size must be a positive integer', 'NX,NY,NZ >= 1', dims.join(','));
+    }
+    n *= d;
+  }
+  if (n > MAX_VOXELS) {
+    throw new GridError(file, field, 'grid too large', `at most ${MAX_VOXELS} voxels`, `${dims.join('x')} = ${n}`);
+  }
+  return n;
+}
+
+export interface GridStats {
+  min: number;
+  max: number;
+  mean: number;
+  /** Fraction of voxels whose value is finite and > 0. */
+  nonEmpty: number;
+  /** Count of NaN or infinite values (excluded from min, max, mean). */
+  nonFinite: number;
+}
+
+export function gridStats(data: Float32Array): GridStats {
+  let min = Infinity, max = -Infinity, sum = 0, finite = 0, nonEmpty = 0;
+  for (let i = 0; i < data.length; i++) {
+    const v = data[i];
+    if (!Number.isFinite(v)) continue;
+    finite++;
+    sum += v;
+    if (v < min) min = v;
+    if (v > max) max = v;
+    if (v > 0) nonEmpty++;
+  }
+  return {
+    min: finite ? min : NaN,
+    max: finite ? max : NaN,
+    mean: finite ? sum / finite : NaN,
+    nonEmpty: data.length ? nonEmpty / data.length : 0,
+    nonFinite: data.length - finite,
+  };
+}

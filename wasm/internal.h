@@ -1,0 +1,64 @@
+/* Internal helpers shared by the core's sources. Not part of the API. */
+#ifndef CLOUDVIEW_INTERNAL_H
+#define CLOUDVIEW_INTERNAL_H
+
+#include "cloudview.h"
+
+/* The ordering key of voxel (i, j, k) is the sum of three per-axis terms,
+ * key = (ax[i] + ay[j]) + az[k], always summed in this order so that the sort and the
+ * upstream test see bit-identical values. Point light: a[i] = K_a * (K_a - 2 L_a), so
+ * key = |L - K|^2 - |L|^2 (the squared distance less a constant, which keeps full precision
+ * when the light is far away). Directional light: a[i] = -(K_a * u_a), key = -K.u. */
+typedef struct {
+    int32_t nx, ny, nz;
+    uint32_t n, nxy;
+    double h;
+    const double *ax, *ay, *az;
+    /* Slab order only: slab index = (int)((key - kmin) * inv_width). */
+    double kmin, inv_width;
+    uint32_t nslabs;
+} cv_keys;
+
+static inline double cv_key(const cv_keys *t, int32_t i, int32_t j, int32_t k) {
+    return (t->ax[i] + t->ay[j]) + t->az[k];
+}
+
+static inline uint32_t cv_slab_of_key(const cv_keys *t, double key) {
+    double s = (key - t->kmin) * t->inv_width;
+    /* Rounding can put the extremes a hair outside [kmin, kmax]: clamp to the slabs. */
+    if (!(s > 0.0)) return 0;
+    uint32_t q = (uint32_t)s;
+    return q < t->nslabs ? q : t->nslabs - 1;
+}
+
+static inline void cv_decode(const cv_keys *t, uint32_t idx, int32_t *i, int32_t *j, int32_t *k) {
+    uint32_t kk = idx / t->nxy;
+    uint32_t r = idx - kk * t->nxy;
+    uint32_t jj = r / (uint32_t)t->nx;
+    *i = (int32_t)(r - jj * (uint32_t)t->nx);
+    *j = (int32_t)jj;
+    *k = (int32_t)kk;
+}
+
+/* World coordinate of the centre of voxel i along an axis of n voxels of size h. */
+static inline double cv_centre(int32_t i, int32_t n, double h) {
+    return ((double)i + 0.5) * h - (double)n * h * 0.5;
+}
+
+static inline float cv_clamp_density(float v) {
+    /* NaN fails both comparisons and becomes 0; -Inf -> 0, +Inf -> 1. */
+    if (!(v > 0.0f)) return 0.0f;
+    if (v > 1.0f) return 1.0f;
+    return v;
+}
+
+/* Orders (orders.c). Each fills order[0..n) with voxel indices such that every voxel comes
+ * after all voxels with a strictly smaller key (quick, radix) or slab (slab). */
+void cv_order_quick(const cv_keys *t, uint32_t *order, uint32_t *key_hi, uint32_t *key_lo);
+void cv_order_radix(const cv_keys *t, uint32_t *order, uint32_t *qkey, uint32_t *tmp, uint32_t *hist);
+void cv_order_slab(const cv_keys *t, uint32_t *order, uint32_t *counts);
+
+#define CV_RADIX_BITS 11
+#define CV_RADIX_BUCKETS (1u << CV_RADIX_BITS)
+
+#endif

@@ -1,0 +1,189 @@
+/* Processing orders for the thesis model: voxels sorted by distance to the light.
+ *
+ * quick: randomized quicksort of voxel indices on the exact 64-bit key (the thesis's
+ *        O(n log n) baseline, section 5.1).
+ * radix: O(n) LSD radix sort on a 32-bit order-preserving quantisation of the key
+ *        (section 7.1), then runs of equal quantised keys are sorted on the exact key, so
+ *        the result respects exactly the same "strictly smaller key" relation as quick.
+ * slab:  the sort-free alternative (section 7.1, after Kniss): planes perpendicular to the
+ *        light, one voxel thick, bucketed with a counting pass.
+ */
+#include "internal.h"
+
+/* Order-preserving map from a double to an unsigned 64-bit integer. */
+static inline uint64_t key_bits(double d) {
+    uint64_t u;
+    __builtin_memcpy(&u, &d, sizeof u);
+    return (u >> 63) ? ~u : (u | 0x8000000000000000ull);
+}
+
+static inline double key_of_index(const cv_keys *t, uint32_t idx) {
+    int32_t i, j, k;
+    cv_decode(t, idx, &i, &j, &k);
+    return cv_key(t, i, j, k);
+}
+
+/* Where the keys come from during a sort: stored (hi/lo halves of key_bits, indexed by
+ * voxel) or recomputed from the per-axis tables. */
+typedef struct {
+    const uint32_t *hi, *lo;
+    const cv_keys *t;
+} key_source;
+
+static inline uint64_t fetch(const key_source *s, uint32_t idx) {
+    if (s->hi) return ((uint64_t)s->hi[idx] << 32) | s->lo[idx];
+    return key_bits(key_of_index(s->t, idx));
+}
+
+static inline uint32_t xorshift32(uint32_t *state) {
+    uint32_t x = *state;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    return *state = x;
+}
+
+static void insertion_sort(uint32_t *a, uint32_t count, const key_source *s) {
+    for (uint32_t m = 1; m < count; m++) {
+        uint32_t v = a[m];
+        uint64_t kv = fetch(s, v);
+        uint32_t p = m;
+        while (p > 0 && fetch(s, a[p - 1]) > kv) {
+            a[p] = a[p - 1];
+            p--;
+        }
+        a[p] = v;
+    }
+}
+
+/* Randomized quicksort with a three-way partition (many voxels share a key exactly, e.g. a
+ * whole plane under an axis-aligned sun). Recurses on the smaller side: O(log n) stack. */
+static void quicksort(uint32_t *a, uint32_t count, const key_source *s, uint32_t *rng) {
+    while (count > 16) {
+        uint64_t pivot = fetch(s, a[xorshift32(rng) % count]);
+        uint32_t lt = 0, m = 0, gt = count;
+        while (m < gt) {
+            uint64_t km = fetch(s, a[m]);
+            if (km < pivot) {
+                uint32_t tmp = a[lt]; a[lt] = a[m]; a[m] = tmp;
+                lt++; m++;
+            } else if (km > pivot) {
+                gt--;
+                uint32_t tmp = a[gt]; a[gt] = a[m]; a[m] = tmp;
+            } else {
+                m++;
+            }
+        }
+        uint32_t left = lt, right = count - gt;
+        if (left < right) {
+            quicksort(a, left, s, rng);
+            a += gt;
+            count = right;
+        } else {
+            quicksort(a + gt, right, s, rng);
+            count = left;
+        }
+    }
+    insertion_sort(a, count, s);
+}
+
+void cv_order_quick(const cv_keys *t, uint32_t *order, uint32_t *key_hi, uint32_t *key_lo) {
+    uint32_t idx = 0;
+    for (int32_t k = 0; k < t->nz; k++)
+        for (int32_t j = 0; j < t->ny; j++)
+            for (int32_t i = 0; i < t->nx; i++, idx++) {
+                uint64_t b = key_bits(cv_key(t, i, j, k));
+                key_hi[idx] = (uint32_t)(b >> 32);
+                key_lo[idx] = (uint32_t)b;
+                order[idx] = idx;
+            }
+    key_source s = {key_hi, key_lo, t};
+    uint32_t rng = 0x9E3779B9u; /* fixed seed: runs are reproducible */
+    quicksort(order, t->n, &s, &rng);
+}
+
+void cv_order_radix(const cv_keys *t, uint32_t *order, uint32_t *qkey, uint32_t *tmp, uint32_t *hist) {
+    const uint32_t n = t->n;
+    /* Key range from the per-axis extremes; the clamp below absorbs rounding at the ends. */
+    double lo = 0.0, hi = 0.0;
+    const double *axes[3] = {t->ax, t->ay, t->az};
+    const int32_t dims[3] = {t->nx, t->ny, t->nz};
+    for (int a = 0; a < 3; a++) {
+        double mn = axes[a][0], mx = axes[a][0];
+        for (int32_t i = 1; i < dims[a]; i++) {
+            if (axes[a][i] < mn) mn = axes[a][i];
+            if (axes[a][i] > mx) mx = axes[a][i];
+        }
+        lo += mn;
+        hi += mx;
+    }
+    const double range = hi - lo;
+    const double scale = range > 0.0 ? 4294967040.0 / range : 0.0;
+
+    uint32_t *h0 = hist, *h1 = hist + CV_RADIX_BUCKETS, *h2 = hist + 2 * CV_RADIX_BUCKETS;
+    for (uint32_t b = 0; b < 3 * CV_RADIX_BUCKETS; b++) hist[b] = 0;
+
+    uint32_t idx = 0;
+    for (int32_t k = 0; k < t->nz; k++)
+        for (int32_t j = 0; j < t->ny; j++)
+            for (int32_t i = 0; i < t->nx; i++, idx++) {
+                double x = (cv_key(t, i, j, k) - lo) * scale;
+                uint32_t q = x <= 0.0 ? 0u : (x >= 4294967295.0 ? 4294967295u : (uint32_t)x);
+                qkey[idx] = q;
+                h0[q & (CV_RADIX_BUCKETS - 1)]++;
+                h1[(q >> CV_RADIX_BITS) & (CV_RADIX_BUCKETS - 1)]++;
+                h2[q >> (2 * CV_RADIX_BITS)]++;
+            }
+    for (int p = 0; p < 3; p++) {
+        uint32_t *h = hist + p * CV_RADIX_BUCKETS, sum = 0;
+        for (uint32_t b = 0; b < CV_RADIX_BUCKETS; b++) {
+            uint32_t c = h[b];
+            h[b] = sum;
+            sum += c;
+        }
+    }
+    /* Three stable scatter passes: identity -> order -> tmp -> order. */
+    for (uint32_t v = 0; v < n; v++) order[h0[qkey[v] & (CV_RADIX_BUCKETS - 1)]++] = v;
+    for (uint32_t m = 0; m < n; m++) {
+        uint32_t v = order[m];
+        tmp[h1[(qkey[v] >> CV_RADIX_BITS) & (CV_RADIX_BUCKETS - 1)]++] = v;
+    }
+    for (uint32_t m = 0; m < n; m++) {
+        uint32_t v = tmp[m];
+        order[h2[qkey[v] >> (2 * CV_RADIX_BITS)]++] = v;
+    }
+    /* Quantisation can merge keys that differ: sort each run of equal quantised keys on the
+     * exact key. Runs are almost always exact ties (symmetric voxels), which cost O(run). */
+    key_source s = {0, 0, t};
+    uint32_t rng = 0x2545F491u;
+    uint32_t start = 0;
+    for (uint32_t m = 1; m <= n; m++) {
+        if (m == n || qkey[order[m]] != qkey[order[start]]) {
+            uint32_t len = m - start;
+            if (len > 1) quicksort(order + start, len, &s, &rng);
+            start = m;
+        }
+    }
+}
+
+void cv_order_slab(const cv_keys *t, uint32_t *order, uint32_t *counts) {
+    const uint32_t nslabs = t->nslabs;
+    for (uint32_t s = 0; s < nslabs; s++) counts[s] = 0;
+    for (int32_t k = 0; k < t->nz; k++)
+        for (int32_t j = 0; j < t->ny; j++)
+            for (int32_t i = 0; i < t->nx; i++) {
+                counts[cv_slab_of_key(t, cv_key(t, i, j, k))]++;
+            }
+    uint32_t sum = 0;
+    for (uint32_t s = 0; s < nslabs; s++) {
+        uint32_t c = counts[s];
+        counts[s] = sum;
+        sum += c;
+    }
+    uint32_t idx = 0;
+    for (int32_t k = 0; k < t->nz; k++)
+        for (int32_t j = 0; j < t->ny; j++)
+            for (int32_t i = 0; i < t->nx; i++, idx++) {
+                order[counts[cv_slab_of_key(t, cv_key(t, i, j, k))]++] = idx;
+            }
+}

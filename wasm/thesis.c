@@ -1,0 +1,257 @@
+/* The thesis self-shadowing model (Walkington 2004, section 4.2 and Appendix A).
+ *
+ * For each voxel K, in an order where every upstream voxel comes first:
+ *   alpha_avg_K   = mean of alpha_accum_N over upstream neighbours N, or 1 if there are none
+ *   alpha_accum_K = (1 - c * alpha_K) * alpha_avg_K                     (eq. 3)
+ *   I_K           = (1 - exp(-alpha_avg_K * rho'_K)) * (1 + B_K)         (eq. 1)
+ * with alpha_K = rho_K, rho'_K = kappa * rho_K (kappa = 1), c = 3/8 (1 - sqrt(pi)/2).
+ * Upstream neighbours: the in-grid members of the 26-neighbourhood with a strictly smaller key
+ * (see internal.h), or for the slab order a strictly earlier slab.
+ */
+#include <math.h>
+#include "internal.h"
+
+#define CV_SQRT_PI_HALF 0.88622692545275801365
+#define CV_TAN_20_DEG 0.36397023426620236135
+#define CV_SQRT_3 1.73205080756887729353
+
+double cv_thesis_constant(void) { return 0.375 * (1.0 - CV_SQRT_PI_HALF); }
+
+typedef struct {
+    int32_t kind;
+    double lx, ly, lz; /* point: position; directional: unit vector toward the light */
+    double lnorm;      /* |L| for a point light */
+} light_t;
+
+/* eq. 2 with a clamp: B = |d| tan(min(1.5 theta, 60 deg)). theta is the angle between L and
+ * d = L - K. tan(1.5 theta) is evaluated from the half angle, u = tan(theta / 2) =
+ * |L x d| / (|L||d| + L.d) (stable for all theta), and tan(3x) = (3u - u^3) / (1 - 3u^2),
+ * whose denominator stays above 0.6 up to the clamp at theta / 2 = 20 deg. */
+static inline double blur(const light_t *L, double kx, double ky, double kz) {
+    if (L->kind == CV_LIGHT_DIRECTIONAL) {
+        /* The limit of eq. 2 for a light at infinity: 1.5 times the distance from the axis. */
+        double p = kx * L->lx + ky * L->ly + kz * L->lz;
+        double ex = kx - p * L->lx, ey = ky - p * L->ly, ez = kz - p * L->lz;
+        return 1.5 * sqrt(ex * ex + ey * ey + ez * ez);
+    }
+    double dx = L->lx - kx, dy = L->ly - ky, dz = L->lz - kz;
+    double dn = sqrt(dx * dx + dy * dy + dz * dz);
+    if (dn == 0.0) return 0.0;
+    /* L x d = K x L exactly (L x L = 0); K x L avoids cancelling two huge products. */
+    double cx = ky * L->lz - kz * L->ly, cy = kz * L->lx - kx * L->lz, cz = kx * L->ly - ky * L->lx;
+    double s = sqrt(cx * cx + cy * cy + cz * cz);
+    double den = L->lnorm * dn + (L->lx * dx + L->ly * dy + L->lz * dz);
+    double t;
+    if (s > CV_TAN_20_DEG * den) {
+        t = CV_SQRT_3;
+    } else if (den > 0.0) {
+        double u = s / den;
+        t = (3.0 * u - u * u * u) / (1.0 - 3.0 * u * u);
+    } else {
+        t = 0.0; /* L = 0: theta = atan2(0, 0) = 0 */
+    }
+    return dn * t;
+}
+
+static int32_t make_light(int32_t kind, double x, double y, double z, light_t *L) {
+    if (!isfinite(x) || !isfinite(y) || !isfinite(z)) return CV_ERR_LIGHT;
+    if (kind == CV_LIGHT_POINT) {
+        /* Beyond ~1e150 the squared terms overflow; such a light is a sun. */
+        if (fabs(x) > 1e150 || fabs(y) > 1e150 || fabs(z) > 1e150) return CV_ERR_LIGHT;
+        L->kind = kind;
+        L->lx = x; L->ly = y; L->lz = z;
+        L->lnorm = sqrt(x * x + y * y + z * z);
+        return CV_OK;
+    }
+    if (kind == CV_LIGHT_DIRECTIONAL) {
+        double m = fmax(fabs(x), fmax(fabs(y), fabs(z)));
+        if (!(m > 0.0)) return CV_ERR_LIGHT;
+        x /= m; y /= m; z /= m; /* rescale first so tiny or huge vectors normalise cleanly */
+        double len = sqrt(x * x + y * y + z * z);
+        L->kind = kind;
+        L->lx = x / len; L->ly = y / len; L->lz = z / len;
+        L->lnorm = 1.0;
+        return CV_OK;
+    }
+    return CV_ERR_KIND;
+}
+
+double cv_thesis_blur(int32_t light_kind, double lx, double ly, double lz,
+                      double kx, double ky, double kz) {
+    light_t L;
+    if (make_light(light_kind, lx, ly, lz, &L) != CV_OK) return NAN;
+    return blur(&L, kx, ky, kz);
+}
+
+static inline size_t align8(size_t x) { return (x + 7u) & ~(size_t)7u; }
+
+static uint64_t work_bytes_u64(int32_t nx, int32_t ny, int32_t nz) {
+    uint32_t n = cv_voxel_count(nx, ny, nz);
+    if (!n) return 0;
+    uint64_t axes = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz;
+    uint64_t counts = axes + 2 > 3 * CV_RADIX_BUCKETS ? axes + 2 : 3 * CV_RADIX_BUCKETS;
+    return ((4 * (uint64_t)n + 7) & ~(uint64_t)7) + 8 * axes + 4 * counts;
+}
+
+size_t cv_thesis_work_bytes(int32_t nx, int32_t ny, int32_t nz) {
+    uint64_t b = work_bytes_u64(nx, ny, nz);
+    return b > (uint64_t)SIZE_MAX ? 0 : (size_t)b;
+}
+
+/* Fills the per-axis key tables for the exact orders (point or directional key). */
+static void fill_axis(double *a, int32_t n, double h, double l, int32_t kind) {
+    for (int32_t i = 0; i < n; i++) {
+        double k = cv_centre(i, n, h);
+        a[i] = kind == CV_LIGHT_POINT ? k * (k - 2.0 * l) : -(k * l);
+    }
+}
+
+static void axis_range(const double *a, int32_t n, double *lo, double *hi) {
+    double mn = a[0], mx = a[0];
+    for (int32_t i = 1; i < n; i++) {
+        if (a[i] < mn) mn = a[i];
+        if (a[i] > mx) mx = a[i];
+    }
+    *lo += mn;
+    *hi += mx;
+}
+
+/* One neighbour's contribution: its alpha_accum if it is in the grid and upstream, else 0.
+ * Selects, not branches (the value of a voxel not yet visited is never used), and clamped
+ * offsets, so that every voxel, boundary or not, runs the same straight-line code. */
+typedef struct {
+    double kK, sK, kmin, inv_w;
+    int slab_mode;
+    uint32_t cnt;
+} upstream_test;
+
+static inline double term(upstream_test *u, double kN, int valid, const float *value) {
+    const int up = valid & (u->slab_mode ? (kN - u->kmin) * u->inv_w < u->sK : kN < u->kK);
+    u->cnt += (uint32_t)up;
+    return up ? (double)*value : 0.0;
+}
+
+#define CV_TERM(di, dj, dk) term(&ut, ab[di][dj] + kc[dk], valid[di][dj][dk], p + ox[di] + oy[dj] + oz[dk])
+#define CV_ROW(dj, dk) ((CV_TERM(0, dj, dk) + CV_TERM(1, dj, dk)) + CV_TERM(2, dj, dk))
+#define CV_PLANE(dk) ((CV_ROW(0, dk) + CV_ROW(1, dk)) + CV_ROW(2, dk))
+
+/* Visits voxels in `order`; writes alpha_accum into accum[] and alpha_avg into avg_out[].
+ * The neighbour sum is a fixed tree over the 27 offsets (the centre adds 0), so every valid
+ * order gives bit-identical results. */
+static void sweep(const cv_keys *t, int slab_mode, const float *density, const uint32_t *order,
+                  float *accum, float *avg_out) {
+    const double c = cv_thesis_constant();
+    const int32_t nx = t->nx, ny = t->ny, nz = t->nz;
+    for (uint32_t m = 0; m < t->n; m++) {
+        const uint32_t idx = order[m];
+        int32_t i, j, k;
+        cv_decode(t, idx, &i, &j, &k);
+        /* Per axis: clamped neighbour coordinate, its index offset, and whether it exists. */
+        const int hasx[3] = {i > 0, 1, i < nx - 1}, hasy[3] = {j > 0, 1, j < ny - 1},
+                  hasz[3] = {k > 0, 1, k < nz - 1};
+        const int32_t ox[3] = {-hasx[0], 0, hasx[2]};
+        const int32_t oy[3] = {-hasy[0] * nx, 0, hasy[2] * nx};
+        const int32_t oz[3] = {-hasz[0] * (int32_t)t->nxy, 0, hasz[2] * (int32_t)t->nxy};
+        const double ka[3] = {t->ax[i - hasx[0]], t->ax[i], t->ax[i + hasx[2]]};
+        const double kb[3] = {t->ay[j - hasy[0]], t->ay[j], t->ay[j + hasy[2]]};
+        const double kc[3] = {t->az[k - hasz[0]], t->az[k], t->az[k + hasz[2]]};
+        double ab[3][3];
+        int valid[3][3][3];
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) {
+                ab[a][b] = ka[a] + kb[b];
+                for (int cc = 0; cc < 3; cc++) valid[a][b][cc] = hasx[a] & hasy[b] & hasz[cc];
+            }
+        valid[1][1][1] = 0; /* the voxel itself */
+        const double kK = ab[1][1] + kc[1];
+        upstream_test ut = {kK, slab_mode ? (double)cv_slab_of_key(t, kK) : 0.0, t->kmin,
+                            t->inv_width, slab_mode, 0};
+        const float *p = accum + idx;
+        const double sum = (CV_PLANE(0) + CV_PLANE(1)) + CV_PLANE(2);
+        const double avg = ut.cnt ? sum / (double)ut.cnt : 1.0;
+        const double alpha = (double)cv_clamp_density(density[idx]);
+        accum[idx] = (float)((1.0 - c * alpha) * avg);
+        avg_out[idx] = (float)avg;
+    }
+}
+#undef CV_PLANE
+#undef CV_ROW
+#undef CV_TERM
+
+int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                        int32_t light_kind, double lx, double ly, double lz, int32_t order,
+                        float *transmittance, float *intensity, void *work, size_t work_bytes) {
+    const uint32_t n = cv_voxel_count(nx, ny, nz);
+    if (!n) return CV_ERR_DIMS;
+    if (!density || !transmittance || !intensity || !work) return CV_ERR_NULL;
+    if (order != CV_ORDER_QUICK && order != CV_ORDER_RADIX && order != CV_ORDER_SLAB) return CV_ERR_ORDER;
+    if ((uint64_t)work_bytes < work_bytes_u64(nx, ny, nz)) return CV_ERR_WORK;
+    light_t L;
+    int32_t err = make_light(light_kind, lx, ly, lz, &L);
+    if (err) return err;
+
+    /* Work layout: order[n] | ax[nx] ay[ny] az[nz] | counts[] */
+    uint32_t *ord = (uint32_t *)work;
+    double *ax = (double *)((char *)work + align8(4 * (size_t)n));
+    double *ay = ax + nx, *az = ay + ny;
+    uint32_t *counts = (uint32_t *)(az + nz);
+
+    const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
+    cv_keys t = {0};
+    t.nx = nx; t.ny = ny; t.nz = nz; t.n = n; t.nxy = (uint32_t)nx * (uint32_t)ny;
+    t.h = 2.0 / (double)nmax;
+    t.ax = ax; t.ay = ay; t.az = az;
+
+    if (order == CV_ORDER_SLAB) {
+        /* Planes perpendicular to the direction toward the light (from the grid centre for a
+         * point light; +z when the light sits exactly at the centre). */
+        double wx = L.lx, wy = L.ly, wz = L.lz;
+        if (light_kind == CV_LIGHT_POINT) {
+            if (L.lnorm > 0.0) { wx /= L.lnorm; wy /= L.lnorm; wz /= L.lnorm; }
+            else { wx = 0.0; wy = 0.0; wz = 1.0; }
+        }
+        fill_axis(ax, nx, t.h, wx, CV_LIGHT_DIRECTIONAL);
+        fill_axis(ay, ny, t.h, wy, CV_LIGHT_DIRECTIONAL);
+        fill_axis(az, nz, t.h, wz, CV_LIGHT_DIRECTIONAL);
+        double lo = 0.0, hi = 0.0;
+        axis_range(ax, nx, &lo, &hi);
+        axis_range(ay, ny, &lo, &hi);
+        axis_range(az, nz, &lo, &hi);
+        t.kmin = lo;
+        t.inv_width = 1.0 / t.h; /* slabs one voxel thick */
+        uint64_t ns = (uint64_t)((hi - lo) * t.inv_width) + 2;
+        uint64_t cap = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz + 2;
+        t.nslabs = (uint32_t)(ns < cap ? ns : cap);
+        cv_order_slab(&t, ord, counts);
+    } else {
+        fill_axis(ax, nx, t.h, L.lx, light_kind);
+        fill_axis(ay, ny, t.h, L.ly, light_kind);
+        fill_axis(az, nz, t.h, L.lz, light_kind);
+        /* The output buffers are free until the sweep: they hold the sort's scratch. */
+        if (order == CV_ORDER_QUICK)
+            cv_order_quick(&t, ord, (uint32_t *)transmittance, (uint32_t *)intensity);
+        else
+            cv_order_radix(&t, ord, (uint32_t *)transmittance, (uint32_t *)intensity, counts);
+    }
+
+    /* accum lives in transmittance[], alpha_avg in intensity[] until the final pass. */
+    sweep(&t, order == CV_ORDER_SLAB, density, ord, transmittance, intensity);
+
+    const double h = t.h;
+    uint32_t idx = 0;
+    for (int32_t k = 0; k < nz; k++) {
+        const double kz = cv_centre(k, nz, h);
+        for (int32_t j = 0; j < ny; j++) {
+            const double ky = cv_centre(j, ny, h);
+            for (int32_t i = 0; i < nx; i++, idx++) {
+                const float avg = intensity[idx];
+                const double rho = (double)cv_clamp_density(density[idx]);
+                transmittance[idx] = avg;
+                intensity[idx] = rho > 0.0
+                    ? (float)(-expm1(-(double)avg * rho) * (1.0 + blur(&L, cv_centre(i, nx, h), ky, kz)))
+                    : 0.0f;
+            }
+        }
+    }
+    return CV_OK;
+}
