@@ -11,12 +11,7 @@ const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const dist = join(root, 'dist');
 const stamp = join(dist, '.build-stamp');
 
-/** C sources of the wasm module, in link order. alloc_wasm.c exists only in the wasm build. */
-export const CORE_SOURCES = ['grid.c', 'orders.c', 'thesis.c'];
-const WASM_ONLY = ['alloc_wasm.c'];
-/** Flags shared by the wasm and native builds: strict C11, no FMA contraction, so that
- * wasm and native round alike and the NumPy reference can be matched. */
-export const C_FLAGS = ['-std=c11', '-O3', '-ffp-contract=off', '-Wall', '-Wextra', '-Werror'];
+import { CORE_SOURCES, WASM_ONLY, CORE_HEADERS, C_FLAGS } from './c-config.mjs';
 
 function walk(dir, ext) {
   if (!existsSync(dir)) return [];
@@ -36,7 +31,7 @@ function newestMtime(files) {
 async function buildWasm() {
   const { runClang } = await import('@yowasp/clang');
   const files = {};
-  for (const f of [...CORE_SOURCES, ...WASM_ONLY, 'cloudview.h', 'internal.h']) {
+  for (const f of [...CORE_SOURCES, ...WASM_ONLY, ...CORE_HEADERS]) {
     files[f] = readFileSync(join(root, 'wasm', f), 'utf8');
   }
   const args = ['clang', '--target=wasm32-wasip1', ...C_FLAGS, '-nostartfiles',

@@ -1,0 +1,10 @@
+// What the C core is made of and how it is compiled, shared by the wasm build (build.mjs)
+// and the native builds (native.mjs).
+
+/** Sources of the core, in link order (all in wasm/). */
+export const CORE_SOURCES = ['grid.c', 'orders.c', 'thesis.c'];
+/** The wasm build's allocator (cv_sbrk); native callers use malloc. */
+export const WASM_ONLY = ['alloc_wasm.c'];
+export const CORE_HEADERS = ['cloudview.h', 'internal.h'];
+/** Strict C11, no FMA contraction (wasm has none, so native rounds the same way). */
+export const C_FLAGS = ['-std=c11', '-O3', '-ffp-contract=off', '-Wall', '-Wextra', '-Werror'];

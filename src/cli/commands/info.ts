@@ -1,0 +1,20 @@
+// cloudview info FILE [--json]: what a grid file holds.
+import { gridStats } from '../../formats/grid.js';
+import { parseArgs } from '../args.js';
+import { INPUT_FLAGS, readGrid } from '../input.js';
+import type { Output } from '../output.js';
+
+export async function info(argv: readonly string[], out: Output): Promise<number> {
+  const args = parseArgs(argv, INPUT_FLAGS, ['--json']);
+  const grid = await readGrid(args);
+  const s = gridStats(grid.data);
+  const result = {
+    command: 'info', file: grid.name, format: grid.format, dims: grid.dims, valueType: grid.valueType,
+    spacing: grid.spacing, min: s.min, max: s.max, mean: s.mean, nonEmpty: s.nonEmpty, nonFinite: s.nonFinite,
+  };
+  out.line(`${grid.name}: ${grid.format}, ${grid.dims.join(' x ')} ${grid.valueType}, spacing ${grid.spacing.join(', ')}`);
+  out.line(`  min ${s.min}  max ${s.max}  mean ${s.mean}`);
+  out.line(`  non-empty ${(s.nonEmpty * 100).toFixed(2)}%${s.nonFinite ? `, ${s.nonFinite} NaN/Inf values` : ''}`);
+  out.json(result, args.flags.has('--json'));
+  return 0;
+}

@@ -1,0 +1,41 @@
+// cloudview command line: info | shade | render | bench. Exits 0 on success, 1 on bad input
+// or a failure (with a message naming the problem), 2 on a usage error.
+import { UsageError } from './args.js';
+import { consoleOutput, type Output } from './output.js';
+import { info } from './commands/info.js';
+import { shade } from './commands/shade.js';
+import { bench } from './commands/bench.js';
+
+export const USAGE = `usage:
+  cloudview info FILE [--json] [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
+  cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis] [--order quick|radix|slab]
+                  [--field intensity|transmittance] [-o OUT.nrrd] [--json] [--dims ... --type ...]
+  cloudview bench [--quick] [--sizes 64,128] [--repeats N] [--out DIR]
+
+FILE is NRRD (.nrrd, raw or gzip; uchar, ushort, float; either endianness) or raw with --dims and --type.
+--light is a point light in world units (the grid's longest side spans [-1, 1]); --sun points toward the sun.`;
+
+type Command = (argv: readonly string[], out: Output) => Promise<number>;
+const COMMANDS: Record<string, Command> = { info, shade, bench };
+
+export async function main(argv: readonly string[], out: Output = consoleOutput): Promise<number> {
+  const [name, ...rest] = argv;
+  if (!name || name === '--help' || name === '-h' || name === 'help') {
+    out.line(USAGE);
+    return name ? 0 : 2;
+  }
+  const command = COMMANDS[name];
+  try {
+    if (!command) throw new UsageError(`unknown command "${name}"`);
+    return await command(rest, out);
+  } catch (e) {
+    const err = e as Error;
+    if (err instanceof UsageError) {
+      process.stderr.write(`cloudview ${name}: ${err.message}\n${USAGE}\n`);
+      return 2;
+    }
+    process.stderr.write(`cloudview ${name}: ${err.message ?? String(e)}\n`);
+    if (process.env.CLOUDVIEW_DEBUG) process.stderr.write(`${err.stack}\n`);
+    return 1;
+  }
+}

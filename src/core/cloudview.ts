@@ -1,0 +1,123 @@
+// The JS face of the C core: one method per export of cloudview.wasm, taking and returning
+// typed arrays. Memory inside the wasm heap is taken with cv_sbrk for the duration of a
+// call and given back afterwards (last in, first out), as meshoptimizer's JS glue does.
+import type { CoreExports } from './wasm.js';
+
+export type LightKind = 'point' | 'directional';
+export type Order = 'quick' | 'radix' | 'slab';
+
+export interface Light {
+  kind: LightKind;
+  /** Point: position in world units. Directional: a vector toward the light (any length). */
+  xyz: [number, number, number];
+}
+
+export const ORDERS: readonly Order[] = ['quick', 'radix', 'slab'];
+const ORDER_CODE: Record<Order, number> = { quick: 0, radix: 1, slab: 2 };
+const LIGHT_CODE: Record<LightKind, number> = { point: 0, directional: 1 };
+
+const ERRORS: Record<number, string> = {
+  [-1]: 'CV_ERR_NULL: a required buffer is missing',
+  [-2]: 'CV_ERR_DIMS: a dimension is < 1 or the grid has more than 2^32 voxels',
+  [-3]: 'CV_ERR_LIGHT: the light position or direction is not finite, or the direction is zero',
+  [-4]: 'CV_ERR_ORDER: unknown order',
+  [-5]: 'CV_ERR_KIND: unknown light kind',
+  [-6]: 'CV_ERR_WORK: work buffer too small',
+};
+
+/** An error code returned by the core, with its name and meaning. */
+export class CoreError extends Error {
+  constructor(readonly fn: string, readonly code: number) {
+    super(`${fn}: ${ERRORS[code] ?? `error ${code}`}`);
+    this.name = 'CoreError';
+  }
+}
+
+export interface ShadeResult {
+  transmittance: Float32Array;
+  intensity: Float32Array;
+  /** Time of the cv_shade_thesis call alone, in milliseconds. */
+  ms: number;
+  /** Highest wasm heap use during the call, in bytes (all buffers). */
+  peakBytes: number;
+}
+
+export class Core {
+  constructor(readonly exports: CoreExports) {}
+
+  /** Runs fn with `bytes` of wasm heap; the heap is given back afterwards, even on throw. */
+  private withHeap<T>(bytes: number, fn: (ptr: number) => T): T {
+    const x = this.exports;
+    const base = x.cv_sbrk(0);
+    const ptr = x.cv_sbrk(bytes);
+    if (ptr === -1) throw new Error(`out of wasm memory: could not allocate ${bytes} bytes`);
+    try {
+      return fn(ptr);
+    } finally {
+      x.cv_sbrk(base - x.cv_sbrk(0));
+    }
+  }
+
+  private f32(ptr: number, n: number): Float32Array {
+    return new Float32Array(this.exports.memory.buffer, ptr, n);
+  }
+
+  voxelCount(nx: number, ny: number, nz: number): number {
+    return this.exports.cv_voxel_count(nx, ny, nz) >>> 0;
+  }
+
+  /** Clamps in place to [0, 1] (NaN, -Inf -> 0; +Inf -> 1); returns what was changed. */
+  sanitize(density: Float32Array): { replaced: number; clamped: number } {
+    const n = density.length;
+    return this.withHeap(n * 4 + 16, (ptr) => {
+      this.f32(ptr, n).set(density);
+      const err = this.exports.cv_sanitize(ptr, n, ptr + n * 4, ptr + n * 4 + 4);
+      if (err) throw new CoreError('cv_sanitize', err);
+      density.set(this.f32(ptr, n));
+      const counts = new Uint32Array(this.exports.memory.buffer, ptr + n * 4, 2);
+      return { replaced: counts[0], clamped: counts[1] };
+    });
+  }
+
+  thesisWorkBytes(nx: number, ny: number, nz: number): number {
+    return this.exports.cv_thesis_work_bytes(nx, ny, nz) >>> 0;
+  }
+
+  shadeThesis(density: Float32Array, dims: readonly [number, number, number], light: Light,
+    order: Order): ShadeResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_shade_thesis', -2);
+    if (density.length !== n) {
+      throw new Error(`cv_shade_thesis: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
+    }
+    if (!(order in ORDER_CODE)) throw new CoreError('cv_shade_thesis', -4);
+    const work = this.thesisWorkBytes(nx, ny, nz);
+    const bytes4 = (n * 4 + 15) & ~15;
+    return this.withHeap(3 * bytes4 + work + 16, (ptr) => {
+      const pDensity = ptr, pT = ptr + bytes4, pI = ptr + 2 * bytes4, pWork = (ptr + 3 * bytes4 + 7) & ~7;
+      this.f32(pDensity, n).set(density);
+      const [lx, ly, lz] = light.xyz;
+      const t0 = performance.now();
+      const err = this.exports.cv_shade_thesis(pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz,
+        ORDER_CODE[order], pT, pI, pWork, work);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_shade_thesis', err);
+      return {
+        transmittance: this.f32(pT, n).slice(),
+        intensity: this.f32(pI, n).slice(),
+        ms,
+        peakBytes: 3 * bytes4 + work,
+      };
+    });
+  }
+
+  thesisBlur(light: Light, k: readonly [number, number, number]): number {
+    const [lx, ly, lz] = light.xyz;
+    return this.exports.cv_thesis_blur(LIGHT_CODE[light.kind], lx, ly, lz, k[0], k[1], k[2]);
+  }
+
+  thesisConstant(): number {
+    return this.exports.cv_thesis_constant();
+  }
+}

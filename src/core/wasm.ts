@@ -1,0 +1,26 @@
+// Instantiates the cloudview core from the bytes of cloudview.wasm. The module has no
+// imports; the caller fetches or reads the bytes (src/cli/load-core.ts, the page's worker).
+
+/** The raw exports of cloudview.wasm (see wasm/cloudview.h for each function's contract). */
+export interface CoreExports {
+  memory: WebAssembly.Memory;
+  cv_sbrk(delta: number): number;
+  cv_voxel_count(nx: number, ny: number, nz: number): number;
+  cv_sanitize(density: number, n: number, replaced: number, clamped: number): number;
+  cv_thesis_work_bytes(nx: number, ny: number, nz: number): number;
+  cv_shade_thesis(density: number, nx: number, ny: number, nz: number, lightKind: number,
+    lx: number, ly: number, lz: number, order: number, transmittance: number, intensity: number,
+    work: number, workBytes: number): number;
+  cv_thesis_blur(lightKind: number, lx: number, ly: number, lz: number,
+    kx: number, ky: number, kz: number): number;
+  cv_thesis_constant(): number;
+}
+
+export async function instantiateCore(bytes: BufferSource): Promise<CoreExports> {
+  const module = await WebAssembly.compile(bytes);
+  if (WebAssembly.Module.imports(module).length !== 0) {
+    throw new Error('cloudview.wasm must not have imports');
+  }
+  const instance = await WebAssembly.instantiate(module, {});
+  return instance.exports as unknown as CoreExports;
+}

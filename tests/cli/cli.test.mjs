@@ -1,0 +1,108 @@
+// The CLI as a user runs it (a child process): output, --json, and bad input giving a clear
+// message and a non-zero exit, never a crash.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync, writeFileSync, existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { fixtures, root, spawnCli, tempDir } from '../helpers.mjs';
+
+const manifest = JSON.parse(readFileSync(join(fixtures, 'manifest.json'), 'utf8'));
+const sphere = join(fixtures, 'grids', 'sphere32.nrrd');
+const lastJson = (stdout) => JSON.parse(stdout.trim().split('\n').at(-1));
+
+test('info --json reports format, dims, type and statistics', () => {
+  const g = manifest.grids.find((x) => x.name === 'sphere32');
+  const r = spawnCli(['info', sphere, '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  const j = lastJson(r.stdout);
+  assert.equal(j.format, 'nrrd');
+  assert.deepEqual(j.dims, g.dims);
+  assert.equal(j.valueType, 'float32');
+  assert.ok(Math.abs(j.min - g.min) < 1e-7 && Math.abs(j.max - g.max) < 1e-7);
+  assert.ok(Math.abs(j.mean - g.mean) < 1e-6);
+  assert.ok(j.nonEmpty > 0 && j.nonEmpty < 1);
+});
+
+test('info reads a raw file given --dims and --type', () => {
+  const r = spawnCli(['info', join(fixtures, 'grids', 'sphere32.raw'), '--dims', '32,32,32', '--type', 'float32', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  assert.deepEqual(lastJson(r.stdout).dims, [32, 32, 32]);
+});
+
+test('shade --json prints model, order, dims, ms and replaced on the last line', () => {
+  const r = spawnCli(['shade', sphere, '--light', '0,50,0', '--order', 'radix', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  const j = lastJson(r.stdout);
+  assert.equal(j.model, 'thesis');
+  assert.equal(j.order, 'radix');
+  assert.deepEqual(j.dims, [32, 32, 32]);
+  assert.ok(typeof j.ms === 'number' && j.ms >= 0);
+  assert.equal(j.replaced, 0);
+  // 16 bytes per voxel, plus fixed tables: a 24 KiB radix histogram and the per-axis keys.
+  const n = 32 ** 3;
+  assert.ok(j.bytesPerVoxel * n <= 16 * n + 3 * 2048 * 4 + 3 * 32 * 8 + 64, `bytes per voxel ${j.bytesPerVoxel}`);
+});
+
+test('shade counts NaN/Inf values it replaced', () => {
+  const dir = tempDir();
+  const f = join(dir, 'nan.raw');
+  const v = new Float32Array(4 * 4 * 4).fill(0.5);
+  v[0] = NaN; v[5] = Infinity; v[9] = -Infinity; v[10] = 2;
+  writeFileSync(f, new Uint8Array(v.buffer));
+  const r = spawnCli(['shade', f, '--dims', '4,4,4', '--type', 'float32', '--sun', '0,0,1', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  const j = lastJson(r.stdout);
+  assert.equal(j.replaced, 3);
+  assert.equal(j.clamped, 1);
+  assert.ok(Number.isFinite(j.max));
+});
+
+const bad = [
+  ['a missing file', ['info', '/nonexistent/cloud.nrrd'], 1, /cloud\.nrrd.*cannot read/],
+  ['no light', ['shade', sphere], 2, /exactly one of --light/],
+  ['both lights', ['shade', sphere, '--light', '0,50,0', '--sun', '0,0,1'], 2, /exactly one of --light/],
+  ['a short vector', ['shade', sphere, '--light', '1,2'], 2, /--light expects three finite numbers/],
+  ['a NaN coordinate', ['shade', sphere, '--light', '1,nan,2'], 2, /three finite numbers/],
+  ['a zero sun', ['shade', sphere, '--sun', '0,0,0'], 2, /zero vector/],
+  ['an unknown order', ['shade', sphere, '--light', '0,50,0', '--order', 'bubble'], 2, /--order must be one of quick\|radix\|slab/],
+  ['an unknown model', ['shade', sphere, '--light', '0,50,0', '--model', 'magic'], 2, /--model must be one of/],
+  ['an unknown option', ['shade', sphere, '--light', '0,50,0', '--frobnicate'], 2, /unknown option --frobnicate/],
+  ['a non-NRRD output', ['shade', sphere, '--light', '0,50,0', '-o', '/tmp/x.png'], 2, /-o must name a \.nrrd file/],
+  ['an unknown command', ['explode'], 2, /unknown command/],
+  ['raw without dims', ['info', join(fixtures, 'grids', 'sphere32.raw')], 1, /--dims/],
+  ['raw with wrong dims', ['info', join(fixtures, 'grids', 'sphere32.raw'), '--dims', '32,32,31', '--type', 'float32'], 1, /sphere32\.raw.*expected/],
+  ['bad dims', ['info', join(fixtures, 'grids', 'sphere32.raw'), '--dims', '32,-1,32', '--type', 'float32'], 1, /dims|positive/],
+  ['an unknown type', ['info', join(fixtures, 'grids', 'sphere32.raw'), '--dims', '32,32,32', '--type', 'complex'], 1, /type/],
+];
+for (const [what, argv, status, message] of bad) {
+  test(`exits ${status} with a clear message for ${what}`, () => {
+    const r = spawnCli(argv);
+    assert.equal(r.signal, null, 'no crash');
+    assert.equal(r.status, status, `stdout: ${r.stdout}\nstderr: ${r.stderr}`);
+    assert.match(r.stderr, message);
+  });
+}
+
+test('a truncated or corrupt NRRD exits 1 naming the file and the problem', () => {
+  const dir = tempDir();
+  const bytes = readFileSync(join(fixtures, 'grids', 'sphere32_raw.nrrd'));
+  const cut = join(dir, 'cut.nrrd');
+  writeFileSync(cut, bytes.subarray(0, bytes.length - 100));
+  let r = spawnCli(['shade', cut, '--light', '0,50,0']);
+  assert.equal(r.status, 1);
+  assert.match(r.stderr, /cut\.nrrd.*truncated/);
+  const junk = join(dir, 'junk.nrrd');
+  writeFileSync(junk, Buffer.from('PNG\x89 not a grid'));
+  r = spawnCli(['info', junk]);
+  assert.equal(r.status, 1);
+  assert.match(r.stderr, /junk\.nrrd/);
+});
+
+const disney = join(root, '..', 'shared', 'data', 'real', 'wdas_cloud', 'wdas_cloud_sixteenth_dense_126x86x154_f32le_xfastest.raw');
+test('shades the Disney cloud from the shared data (skipped without ../shared)', { skip: !existsSync(disney) }, () => {
+  const r = spawnCli(['shade', disney, '--dims', '126,86,154', '--type', 'float32', '--light', '0,50,0', '--order', 'radix', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  const j = lastJson(r.stdout);
+  assert.deepEqual(j.dims, [126, 86, 154]);
+  assert.ok(j.ms > 0 && j.max > 0);
+});
