@@ -4,31 +4,32 @@
 
 #include "cloudview.h"
 
-/* The ordering key of voxel (i, j, k) is the sum of three per-axis terms,
- * key = (ax[i] + ay[j]) + az[k], always summed in this order so that the sort and the
- * upstream test see bit-identical values. Point light: a[i] = K_a * (K_a - 2 L_a), so
- * key = |L - K|^2 - |L|^2 (the squared distance less a constant, which keeps full precision
- * when the light is far away). Directional light: a[i] = -(K_a * u_a), key = -K.u. */
+/* The ordering key of voxel (i, j, k) is an exact integer, the sum of three per-axis terms
+ * key = ax[i] + ay[j] + az[k]. Point light: a[i] = round(S * K_a (K_a - 2 L_a)), so key / S =
+ * |L - K|^2 - |L|^2 (the squared distance less a constant: no cancellation however far the
+ * light). Directional light: a[i] = round(S * -(K_a u_a)), key / S = -K.u. S is a power of
+ * two as large as the int64 range allows, so for dyadic voxel sizes and lights the terms are
+ * exact and symmetric ties stay exact ties. Integer sums are associative: the sort and the
+ * upstream test, key(N) - key(K) = (ax[i'] - ax[i]) + (ay[j'] - ay[j]) + (az[k'] - az[k]),
+ * can never disagree, which is what makes every valid order give bit-identical output. */
 typedef struct {
     int32_t nx, ny, nz;
     uint32_t n, nxy;
     double h;
-    const double *ax, *ay, *az;
-    /* Slab order only: slab index = (int)((key - kmin) * inv_width). */
-    double kmin, inv_width;
+    const int64_t *ax, *ay, *az;
+    int64_t kmin, kmax;
+    /* Slab order only: slab index = (key - kmin) / width, clamped to [0, nslabs). */
+    int64_t width;
     uint32_t nslabs;
 } cv_keys;
 
-static inline double cv_key(const cv_keys *t, int32_t i, int32_t j, int32_t k) {
-    return (t->ax[i] + t->ay[j]) + t->az[k];
+static inline int64_t cv_key(const cv_keys *t, int32_t i, int32_t j, int32_t k) {
+    return t->ax[i] + t->ay[j] + t->az[k];
 }
 
-static inline uint32_t cv_slab_of_key(const cv_keys *t, double key) {
-    double s = (key - t->kmin) * t->inv_width;
-    /* Rounding can put the extremes a hair outside [kmin, kmax]: clamp to the slabs. */
-    if (!(s > 0.0)) return 0;
-    uint32_t q = (uint32_t)s;
-    return q < t->nslabs ? q : t->nslabs - 1;
+static inline uint32_t cv_slab_of_key(const cv_keys *t, int64_t key) {
+    int64_t s = (key - t->kmin) / t->width;
+    return s < 0 ? 0u : (uint64_t)s < t->nslabs ? (uint32_t)s : t->nslabs - 1;
 }
 
 static inline void cv_decode(const cv_keys *t, uint32_t idx, int32_t *i, int32_t *j, int32_t *k) {

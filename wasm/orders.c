@@ -2,22 +2,20 @@
  *
  * quick: randomized quicksort of voxel indices on the exact 64-bit key (the thesis's
  *        O(n log n) baseline, section 5.1).
- * radix: O(n) LSD radix sort on a 32-bit order-preserving quantisation of the key
- *        (section 7.1), then runs of equal quantised keys are sorted on the exact key, so
- *        the result respects exactly the same "strictly smaller key" relation as quick.
+ * radix: O(n) LSD radix sort on the top 32 bits of the key's range (section 7.1: "fix the
+ *        length"), then runs of equal truncated keys are sorted on the exact key, so the
+ *        result respects exactly the same "strictly smaller key" relation as quick.
  * slab:  the sort-free alternative (section 7.1, after Kniss): planes perpendicular to the
  *        light, one voxel thick, bucketed with a counting pass.
  */
 #include "internal.h"
 
-/* Order-preserving map from a double to an unsigned 64-bit integer. */
-static inline uint64_t key_bits(double d) {
-    uint64_t u;
-    __builtin_memcpy(&u, &d, sizeof u);
-    return (u >> 63) ? ~u : (u | 0x8000000000000000ull);
+/* Order-preserving map from a signed key to an unsigned one. */
+static inline uint64_t key_bits(int64_t key) {
+    return (uint64_t)key ^ 0x8000000000000000ull;
 }
 
-static inline double key_of_index(const cv_keys *t, uint32_t idx) {
+static inline int64_t key_of_index(const cv_keys *t, uint32_t idx) {
     int32_t i, j, k;
     cv_decode(t, idx, &i, &j, &k);
     return cv_key(t, i, j, k);
@@ -104,21 +102,10 @@ void cv_order_quick(const cv_keys *t, uint32_t *order, uint32_t *key_hi, uint32_
 
 void cv_order_radix(const cv_keys *t, uint32_t *order, uint32_t *qkey, uint32_t *tmp, uint32_t *hist) {
     const uint32_t n = t->n;
-    /* Key range from the per-axis extremes; the clamp below absorbs rounding at the ends. */
-    double lo = 0.0, hi = 0.0;
-    const double *axes[3] = {t->ax, t->ay, t->az};
-    const int32_t dims[3] = {t->nx, t->ny, t->nz};
-    for (int a = 0; a < 3; a++) {
-        double mn = axes[a][0], mx = axes[a][0];
-        for (int32_t i = 1; i < dims[a]; i++) {
-            if (axes[a][i] < mn) mn = axes[a][i];
-            if (axes[a][i] > mx) mx = axes[a][i];
-        }
-        lo += mn;
-        hi += mx;
-    }
-    const double range = hi - lo;
-    const double scale = range > 0.0 ? 4294967040.0 / range : 0.0;
+    /* Keep the top 32 bits of (key - kmin): monotone, so equal-or-ordered as the exact keys. */
+    const uint64_t range = (uint64_t)(t->kmax - t->kmin);
+    int shift = 0;
+    while (shift < 32 && (range >> shift) > 0xFFFFFFFFull) shift++;
 
     uint32_t *h0 = hist, *h1 = hist + CV_RADIX_BUCKETS, *h2 = hist + 2 * CV_RADIX_BUCKETS;
     for (uint32_t b = 0; b < 3 * CV_RADIX_BUCKETS; b++) hist[b] = 0;
@@ -127,8 +114,7 @@ void cv_order_radix(const cv_keys *t, uint32_t *order, uint32_t *qkey, uint32_t 
     for (int32_t k = 0; k < t->nz; k++)
         for (int32_t j = 0; j < t->ny; j++)
             for (int32_t i = 0; i < t->nx; i++, idx++) {
-                double x = (cv_key(t, i, j, k) - lo) * scale;
-                uint32_t q = x <= 0.0 ? 0u : (x >= 4294967295.0 ? 4294967295u : (uint32_t)x);
+                uint32_t q = (uint32_t)((uint64_t)(cv_key(t, i, j, k) - t->kmin) >> shift);
                 qkey[idx] = q;
                 h0[q & (CV_RADIX_BUCKETS - 1)]++;
                 h1[(q >> CV_RADIX_BITS) & (CV_RADIX_BUCKETS - 1)]++;
@@ -152,7 +138,7 @@ void cv_order_radix(const cv_keys *t, uint32_t *order, uint32_t *qkey, uint32_t 
         uint32_t v = tmp[m];
         order[h2[qkey[v] >> (2 * CV_RADIX_BITS)]++] = v;
     }
-    /* Quantisation can merge keys that differ: sort each run of equal quantised keys on the
+    /* Truncation can merge keys that differ: sort each run of equal truncated keys on the
      * exact key. Runs are almost always exact ties (symmetric voxels), which cost O(run). */
     key_source s = {0, 0, t};
     uint32_t rng = 0x2545F491u;

@@ -98,16 +98,33 @@ size_t cv_thesis_work_bytes(int32_t nx, int32_t ny, int32_t nz) {
     return b > (uint64_t)SIZE_MAX ? 0 : (size_t)b;
 }
 
-/* Fills the per-axis key tables for the exact orders (point or directional key). */
-static void fill_axis(double *a, int32_t n, double h, double l, int32_t kind) {
-    for (int32_t i = 0; i < n; i++) {
-        double k = cv_centre(i, n, h);
-        a[i] = kind == CV_LIGHT_POINT ? k * (k - 2.0 * l) : -(k * l);
-    }
+/* Per-axis key terms in double: K_a (K_a - 2 l) for a point light, -(K_a l) for a direction. */
+static double axis_term(int32_t i, int32_t n, double h, double l, int32_t kind) {
+    double k = cv_centre(i, n, h);
+    return kind == CV_LIGHT_POINT ? k * (k - 2.0 * l) : -(k * l);
 }
 
-static void axis_range(const double *a, int32_t n, double *lo, double *hi) {
-    double mn = a[0], mx = a[0];
+static double axis_max_abs(int32_t n, double h, double l, int32_t kind) {
+    double m = 0.0;
+    for (int32_t i = 0; i < n; i++) m = fmax(m, fabs(axis_term(i, n, h, l, kind)));
+    return m;
+}
+
+/* The fixed-point scale: the largest power of two with 3 * max|term| * S <= 2^60, so a key
+ * (three terms) and any neighbour difference (two keys) stay far inside int64. */
+static double key_scale(double max_abs) {
+    if (!(max_abs > 0.0)) return 1.0;
+    int e;
+    frexp(ldexp(1.0, 60) / (3.0 * max_abs), &e);
+    return ldexp(1.0, e - 1);
+}
+
+static void fill_axis(int64_t *a, int32_t n, double h, double l, int32_t kind, double scale) {
+    for (int32_t i = 0; i < n; i++) a[i] = (int64_t)rint(axis_term(i, n, h, l, kind) * scale);
+}
+
+static void axis_range(const int64_t *a, int32_t n, int64_t *lo, int64_t *hi) {
+    int64_t mn = a[0], mx = a[0];
     for (int32_t i = 1; i < n; i++) {
         if (a[i] < mn) mn = a[i];
         if (a[i] > mx) mx = a[i];
@@ -116,59 +133,81 @@ static void axis_range(const double *a, int32_t n, double *lo, double *hi) {
     *hi += mx;
 }
 
-/* One neighbour's contribution: its alpha_accum if it is in the grid and upstream, else 0.
- * Selects, not branches (the value of a voxel not yet visited is never used), and clamped
- * offsets, so that every voxel, boundary or not, runs the same straight-line code. */
-typedef struct {
-    double kK, sK, kmin, inv_w;
-    int slab_mode;
-    uint32_t cnt;
-} upstream_test;
-
-static inline double term(upstream_test *u, double kN, int valid, const float *value) {
-    const int up = valid & (u->slab_mode ? (kN - u->kmin) * u->inv_w < u->sK : kN < u->kK);
-    u->cnt += (uint32_t)up;
-    return up ? (double)*value : 0.0;
+/* Fills ax, ay, az and the key range for light direction/position (lx, ly, lz). */
+static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double lx, double ly,
+                      double lz, int32_t kind, double *scale_out) {
+    double m = fmax(axis_max_abs(t->nx, t->h, lx, kind),
+                    fmax(axis_max_abs(t->ny, t->h, ly, kind), axis_max_abs(t->nz, t->h, lz, kind)));
+    double scale = key_scale(m);
+    fill_axis(ax, t->nx, t->h, lx, kind, scale);
+    fill_axis(ay, t->ny, t->h, ly, kind, scale);
+    fill_axis(az, t->nz, t->h, lz, kind, scale);
+    t->ax = ax; t->ay = ay; t->az = az;
+    t->kmin = 0; t->kmax = 0;
+    axis_range(ax, t->nx, &t->kmin, &t->kmax);
+    axis_range(ay, t->ny, &t->kmin, &t->kmax);
+    axis_range(az, t->nz, &t->kmin, &t->kmax);
+    *scale_out = scale;
 }
 
-#define CV_TERM(di, dj, dk) term(&ut, ab[di][dj] + kc[dk], valid[di][dj][dk], p + ox[di] + oy[dj] + oz[dk])
+/* Beyond the grid's faces: a key difference so large that no neighbour there is upstream. */
+#define CV_OUTSIDE ((int64_t)1 << 61)
+
+/* One neighbour's contribution to the sum: its alpha_accum if upstream, else 0. Branch-free:
+ * the load always happens (the address is clamped into the grid) and the bits are masked,
+ * because the upstream pattern is unpredictable and a branch per neighbour costs far more. */
+static inline double term(int64_t dkey, int64_t threshold, const float *value, uint32_t *cnt) {
+    const int up = dkey < threshold;
+    const double v = (double)*value;
+    uint64_t bits;
+    __builtin_memcpy(&bits, &v, sizeof bits);
+    bits &= (uint64_t)0 - (uint64_t)up;
+    double masked;
+    __builtin_memcpy(&masked, &bits, sizeof masked);
+    *cnt += (uint32_t)up;
+    return masked;
+}
+
+#define CV_TERM(di, dj, dk) term(dab[di][dj] + dc[dk], threshold, p + ox[di] + oy[dj] + oz[dk], &cnt)
 #define CV_ROW(dj, dk) ((CV_TERM(0, dj, dk) + CV_TERM(1, dj, dk)) + CV_TERM(2, dj, dk))
 #define CV_PLANE(dk) ((CV_ROW(0, dk) + CV_ROW(1, dk)) + CV_ROW(2, dk))
 
 /* Visits voxels in `order`; writes alpha_accum into accum[] and alpha_avg into avg_out[].
- * The neighbour sum is a fixed tree over the 27 offsets (the centre adds 0), so every valid
- * order gives bit-identical results. */
+ * Neighbour N is upstream of K when key(N) - key(K) < threshold: 0 for the exact orders, the
+ * start of K's slab (relative to key(K)) for the slab order. The sum is a fixed tree over the
+ * 27 offsets (the centre's difference is 0, never upstream), so every valid order gives
+ * bit-identical results. */
 static void sweep(const cv_keys *t, int slab_mode, const float *density, const uint32_t *order,
                   float *accum, float *avg_out) {
     const double c = cv_thesis_constant();
-    const int32_t nx = t->nx, ny = t->ny, nz = t->nz;
+    const int32_t nx = t->nx, ny = t->ny, nz = t->nz, sz = (int32_t)t->nxy;
     for (uint32_t m = 0; m < t->n; m++) {
         const uint32_t idx = order[m];
         int32_t i, j, k;
         cv_decode(t, idx, &i, &j, &k);
-        /* Per axis: clamped neighbour coordinate, its index offset, and whether it exists. */
-        const int hasx[3] = {i > 0, 1, i < nx - 1}, hasy[3] = {j > 0, 1, j < ny - 1},
-                  hasz[3] = {k > 0, 1, k < nz - 1};
-        const int32_t ox[3] = {-hasx[0], 0, hasx[2]};
-        const int32_t oy[3] = {-hasy[0] * nx, 0, hasy[2] * nx};
-        const int32_t oz[3] = {-hasz[0] * (int32_t)t->nxy, 0, hasz[2] * (int32_t)t->nxy};
-        const double ka[3] = {t->ax[i - hasx[0]], t->ax[i], t->ax[i + hasx[2]]};
-        const double kb[3] = {t->ay[j - hasy[0]], t->ay[j], t->ay[j + hasy[2]]};
-        const double kc[3] = {t->az[k - hasz[0]], t->az[k], t->az[k + hasz[2]]};
-        double ab[3][3];
-        int valid[3][3][3];
+        const int lo_x = i > 0, hi_x = i < nx - 1, lo_y = j > 0, hi_y = j < ny - 1;
+        const int lo_z = k > 0, hi_z = k < nz - 1;
+        /* Per axis: key differences to the neighbours (CV_OUTSIDE past a face) and clamped
+         * index offsets (so that every load stays inside the grid). */
+        const int64_t ka = t->ax[i], kb = t->ay[j], kc = t->az[k];
+        const int64_t da[3] = {lo_x ? t->ax[i - 1] - ka : CV_OUTSIDE, 0, hi_x ? t->ax[i + 1] - ka : CV_OUTSIDE};
+        const int64_t db[3] = {lo_y ? t->ay[j - 1] - kb : CV_OUTSIDE, 0, hi_y ? t->ay[j + 1] - kb : CV_OUTSIDE};
+        const int64_t dc[3] = {lo_z ? t->az[k - 1] - kc : CV_OUTSIDE, 0, hi_z ? t->az[k + 1] - kc : CV_OUTSIDE};
+        const int32_t ox[3] = {-lo_x, 0, hi_x};
+        const int32_t oy[3] = {-lo_y * nx, 0, hi_y * nx};
+        const int32_t oz[3] = {-lo_z * sz, 0, hi_z * sz};
+        int64_t dab[3][3];
         for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++) {
-                ab[a][b] = ka[a] + kb[b];
-                for (int cc = 0; cc < 3; cc++) valid[a][b][cc] = hasx[a] & hasy[b] & hasz[cc];
-            }
-        valid[1][1][1] = 0; /* the voxel itself */
-        const double kK = ab[1][1] + kc[1];
-        upstream_test ut = {kK, slab_mode ? (double)cv_slab_of_key(t, kK) : 0.0, t->kmin,
-                            t->inv_width, slab_mode, 0};
+            for (int b = 0; b < 3; b++) dab[a][b] = da[a] + db[b];
+        int64_t threshold = 0;
+        if (slab_mode) {
+            const int64_t key = ka + kb + kc;
+            threshold = t->kmin + (int64_t)cv_slab_of_key(t, key) * t->width - key;
+        }
         const float *p = accum + idx;
+        uint32_t cnt = 0;
         const double sum = (CV_PLANE(0) + CV_PLANE(1)) + CV_PLANE(2);
-        const double avg = ut.cnt ? sum / (double)ut.cnt : 1.0;
+        const double avg = cnt ? sum / (double)cnt : 1.0;
         const double alpha = (double)cv_clamp_density(density[idx]);
         accum[idx] = (float)((1.0 - c * alpha) * avg);
         avg_out[idx] = (float)avg;
@@ -190,43 +229,35 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
     int32_t err = make_light(light_kind, lx, ly, lz, &L);
     if (err) return err;
 
-    /* Work layout: order[n] | ax[nx] ay[ny] az[nz] | counts[] */
+    /* Work layout: order[n] | ax[nx] ay[ny] az[nz] (int64) | counts[] */
     uint32_t *ord = (uint32_t *)work;
-    double *ax = (double *)((char *)work + align8(4 * (size_t)n));
-    double *ay = ax + nx, *az = ay + ny;
+    int64_t *ax = (int64_t *)((char *)work + align8(4 * (size_t)n));
+    int64_t *ay = ax + nx, *az = ay + ny;
     uint32_t *counts = (uint32_t *)(az + nz);
 
     const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
     cv_keys t = {0};
     t.nx = nx; t.ny = ny; t.nz = nz; t.n = n; t.nxy = (uint32_t)nx * (uint32_t)ny;
     t.h = 2.0 / (double)nmax;
-    t.ax = ax; t.ay = ay; t.az = az;
 
+    double scale;
     if (order == CV_ORDER_SLAB) {
         /* Planes perpendicular to the direction toward the light (from the grid centre for a
-         * point light; +z when the light sits exactly at the centre). */
+         * point light; +z when the light sits exactly at the centre), one voxel thick. */
         double wx = L.lx, wy = L.ly, wz = L.lz;
         if (light_kind == CV_LIGHT_POINT) {
             if (L.lnorm > 0.0) { wx /= L.lnorm; wy /= L.lnorm; wz /= L.lnorm; }
             else { wx = 0.0; wy = 0.0; wz = 1.0; }
         }
-        fill_axis(ax, nx, t.h, wx, CV_LIGHT_DIRECTIONAL);
-        fill_axis(ay, ny, t.h, wy, CV_LIGHT_DIRECTIONAL);
-        fill_axis(az, nz, t.h, wz, CV_LIGHT_DIRECTIONAL);
-        double lo = 0.0, hi = 0.0;
-        axis_range(ax, nx, &lo, &hi);
-        axis_range(ay, ny, &lo, &hi);
-        axis_range(az, nz, &lo, &hi);
-        t.kmin = lo;
-        t.inv_width = 1.0 / t.h; /* slabs one voxel thick */
-        uint64_t ns = (uint64_t)((hi - lo) * t.inv_width) + 2;
+        fill_keys(&t, ax, ay, az, wx, wy, wz, CV_LIGHT_DIRECTIONAL, &scale);
+        t.width = (int64_t)rint(t.h * scale);
+        if (t.width < 1) t.width = 1;
+        uint64_t ns = (uint64_t)((t.kmax - t.kmin) / t.width) + 1;
         uint64_t cap = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz + 2;
         t.nslabs = (uint32_t)(ns < cap ? ns : cap);
         cv_order_slab(&t, ord, counts);
     } else {
-        fill_axis(ax, nx, t.h, L.lx, light_kind);
-        fill_axis(ay, ny, t.h, L.ly, light_kind);
-        fill_axis(az, nz, t.h, L.lz, light_kind);
+        fill_keys(&t, ax, ay, az, L.lx, L.ly, L.lz, light_kind, &scale);
         /* The output buffers are free until the sweep: they hold the sort's scratch. */
         if (order == CV_ORDER_QUICK)
             cv_order_quick(&t, ord, (uint32_t *)transmittance, (uint32_t *)intensity);
