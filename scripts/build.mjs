@@ -2,7 +2,7 @@
 // inside Node: no system compiler, no Emscripten), and the TypeScript sources to dist/.
 //   node scripts/build.mjs              build everything
 //   node scripts/build.mjs --if-needed  skip when dist/ is newer than every source
-import { readFileSync, writeFileSync, mkdirSync, readdirSync, statSync, existsSync, rmSync } from 'node:fs';
+import { readFileSync, writeFileSync, mkdirSync, readdirSync, statSync, existsSync, rmSync, cpSync, copyFileSync } from 'node:fs';
 import { join, dirname, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { execFileSync } from 'node:child_process';
@@ -56,15 +56,20 @@ async function buildTs() {
     entryPoints: entries, outdir: dist, outbase: join(root, 'src'),
     format: 'esm', platform: 'neutral', target: 'es2022', bundle: false, logLevel: 'warning',
   });
-  // The page: one bundle (no runtime dependencies; the worker is bundled separately).
-  const app = join(root, 'src', 'app', 'main.ts');
-  if (existsSync(app)) {
-    await esbuild.build({
-      entryPoints: { 'app': app, ...(existsSync(join(root, 'src', 'app', 'worker.ts')) ? { 'worker': join(root, 'src', 'app', 'worker.ts') } : {}) },
-      outdir: join(dist, 'public'), bundle: true, format: 'esm', platform: 'browser', target: 'es2022',
-      sourcemap: true, logLevel: 'warning',
-    });
-  }
+  // The page, the embeddable element and the shading worker: one bundle each (no runtime
+  // dependencies), next to the static files of public/ and the wasm core.
+  const pub = join(dist, 'public');
+  await esbuild.build({
+    entryPoints: {
+      app: join(root, 'src', 'app', 'main.ts'),
+      worker: join(root, 'src', 'app', 'worker.ts'),
+      'cloud-view': join(root, 'src', 'embed', 'element.ts'),
+    },
+    outdir: pub, bundle: true, format: 'esm', platform: 'browser', target: 'es2022',
+    sourcemap: true, logLevel: 'warning',
+  });
+  cpSync(join(root, 'public'), pub, { recursive: true });
+  copyFileSync(join(dist, 'cloudview.wasm'), join(pub, 'cloudview.wasm'));
   return entries.length;
 }
 
@@ -73,7 +78,7 @@ function typecheck() {
 }
 
 const ifNeeded = process.argv.includes('--if-needed');
-const sources = [...walk(join(root, 'src'), ['.ts']), ...walk(join(root, 'wasm'), ['.c', '.h']),
+const sources = [...walk(join(root, 'src'), ['.ts']), ...walk(join(root, 'wasm'), ['.c', '.h']), ...walk(join(root, 'public'), ['']),
   join(root, 'scripts', 'build.mjs'), join(root, 'package.json')];
 if (ifNeeded && existsSync(stamp) && statSync(stamp).mtimeMs >= newestMtime(sources)) {
   process.exit(0);

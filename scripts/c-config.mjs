@@ -2,7 +2,7 @@
 // and the native builds (native.mjs).
 
 /** Sources of the core, in link order (all in wasm/). */
-export const CORE_SOURCES = ['grid.c', 'orders.c', 'thesis.c'];
+export const CORE_SOURCES = ['grid.c', 'orders.c', 'thesis.c', 'render.c'];
 /** The wasm build's allocator (cv_sbrk); native callers use malloc. */
 export const WASM_ONLY = ['alloc_wasm.c'];
 export const CORE_HEADERS = ['cloudview.h', 'internal.h'];

@@ -21,6 +21,8 @@ function walk(dir) {
 let failed = false;
 const c = spawnSync(buildNative('tests/c/test_core.c', 'test_core'), [], { stdio: 'inherit' });
 if (c.status !== 0) failed = true;
+const r = spawnSync(buildNative('tests/c/test_render.c', 'test_render'), [], { stdio: 'inherit' });
+if (r.status !== 0) failed = true;
 
 const files = walk(join(root, 'tests')).map((f) => relative(root, f));
 const only = process.argv.slice(2);

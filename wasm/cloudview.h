@@ -85,6 +85,54 @@ double cv_thesis_blur(int32_t light_kind, double lx, double ly, double lz,
 /* The accumulation constant c = 3/8 * (1 - sqrt(pi)/2) of eq. 3. */
 CV_API(cv_thesis_constant) double cv_thesis_constant(void);
 
+
+/* ---- CPU reference renderer (render.c) --------------------------------------------------
+ * Ray-marches the grid with front-to-back compositing; the WebGL2 viewer's fragment shader
+ * (src/render/) implements the same math, and the tests compare the two images.
+ *
+ * World frame as above: box [-e, e], e = (nx, ny, nz) * h / 2, h = 2 / max(nx, ny, nz).
+ * Sampling: trilinear between voxel centres with clamp-to-edge (OpenGL LINEAR + CLAMP_TO_EDGE
+ * on a 3D texture) of density rho and light l, each read as clamp(v, 0, 1) (NaN -> 0).
+ * Camera: F = normalize(target - eye), R = normalize(F x up), V = R x F; pixel (px, py), with
+ * (0, 0) the top-left, looks along normalize(F + sx R + sy V), sx = (2 (px + 0.5) / W - 1)
+ * tan(fov / 2), sy = (1 - 2 (py + 0.5) / H) tan(fov / 2) H / W (fov is horizontal).
+ * Marching: ds = 2 |e| / slices; samples at t_m = (m + jitter) ds (m >= 0) from the eye, those
+ * inside the ray's intersection with the box (t >= 0), in increasing t. Per sample
+ * alpha = rho >= 1 ? 1 : 1 - (1 - rho)^(ds / h), c = l * colour * intensity;
+ * C += (1 - A) alpha c, A += (1 - A) alpha; the ray stops once A >= 0.995.
+ * Pixel = C + (1 - A) background. Only the sub-box holding voxels with rho > 0 (expanded by
+ * one voxel) is marched, which skips only zero-density samples and changes no result. */
+
+/* Error codes of cv_render (beyond CV_ERR_NULL and CV_ERR_DIMS). */
+enum {
+    CV_ERR_VIEW = -7,  /* a view value is not finite or out of range (see CV_VIEW_DOUBLES) */
+    CV_ERR_IMAGE = -8  /* width or height < 1, or width * height > CV_RENDER_MAX_PIXELS */
+};
+
+/* The view array of cv_render, CV_VIEW_DOUBLES = 19 doubles (3+3+3+1+1+1+3+1+3):
+ *   [0..2]   eye xyz (world units)
+ *   [3..5]   target xyz (!= eye)
+ *   [6..8]   up xyz (not parallel to target - eye; the usual value is 0, 0, 1)
+ *   [9]      horizontal field of view in degrees, in (0, 180); usual 50
+ *   [10]     slices: an integer in [1, CV_RENDER_MAX_SLICES]; usual 100
+ *   [11]     jitter: the sample offset, in [0, 1); usual 0.5
+ *   [12..14] light colour rgb (>= 0); usual 1, 1, 1
+ *   [15]     light intensity (>= 0); usual 1
+ *   [16..18] background rgb (>= 0); usual 0, 0, 0 */
+#define CV_VIEW_DOUBLES 19
+#define CV_RENDER_MAX_SLICES 4000
+#define CV_RENDER_MAX_PIXELS (1 << 26)
+
+/* Renders a width x height image.
+ *   density, light  n = nx*ny*nz floats each (x fastest); light is normally clamp(I_K, 0, 1)
+ *   view            CV_VIEW_DOUBLES doubles, as above
+ *   rgb_out         3 * width * height floats out: RGB per pixel, rows from the top
+ * No allocation, no scratch memory. Returns CV_OK, CV_ERR_NULL, CV_ERR_DIMS, CV_ERR_VIEW or
+ * CV_ERR_IMAGE (nothing is written on error). */
+CV_API(cv_render)
+int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
+                  const double *view, int32_t width, int32_t height, float *rgb_out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -5,18 +5,24 @@ import { consoleOutput, type Output } from './output.js';
 import { info } from './commands/info.js';
 import { shade } from './commands/shade.js';
 import { bench } from './commands/bench.js';
+import { render } from './commands/render.js';
 
 export const USAGE = `usage:
   cloudview info FILE [--json] [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
   cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis] [--order quick|radix|slab]
                   [--field intensity|transmittance] [-o OUT.nrrd] [--json] [--dims ... --type ...]
+  cloudview render FILE (--light X,Y,Z | --sun X,Y,Z) --camera EX,EY,EZ -o OUT.png|OUT.pfm
+                  [--target X,Y,Z (0,0,0)] [--up X,Y,Z (0,0,1)] [--fov DEG (50)] [--size WxH (512x512)]
+                  [--slices N (100)] [--jitter J (0.5)] [--color R,G,B (1,1,1)] [--intensity X (1)]
+                  [--background R,G,B (0,0,0)] [--no-quantize] [--model thesis] [--order quick|radix|slab]
+                  [--json] [--dims ... --type ...]
   cloudview bench [--quick] [--sizes 64,128] [--repeats N] [--out DIR]
 
 FILE is NRRD (.nrrd, raw or gzip; uchar, ushort, float; either endianness) or raw with --dims and --type.
 --light is a point light in world units (the grid's longest side spans [-1, 1]); --sun points toward the sun.`;
 
 type Command = (argv: readonly string[], out: Output) => Promise<number>;
-const COMMANDS: Record<string, Command> = { info, shade, bench };
+const COMMANDS: Record<string, Command> = { info, shade, render, bench };
 
 export async function main(argv: readonly string[], out: Output = consoleOutput): Promise<number> {
   const [name, ...rest] = argv;

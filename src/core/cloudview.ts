@@ -23,6 +23,8 @@ const ERRORS: Record<number, string> = {
   [-4]: 'CV_ERR_ORDER: unknown order',
   [-5]: 'CV_ERR_KIND: unknown light kind',
   [-6]: 'CV_ERR_WORK: work buffer too small',
+  [-7]: 'CV_ERR_VIEW: a view value is not finite or out of range (eye = target, up parallel to the view, fov, slices, jitter, colours)',
+  [-8]: 'CV_ERR_IMAGE: width or height < 1, or more than 2^26 pixels',
 };
 
 /** An error code returned by the core, with its name and meaning. */
@@ -120,4 +122,109 @@ export class Core {
   thesisConstant(): number {
     return this.exports.cv_thesis_constant();
   }
+
+  /**
+   * Renders a width x height image of the volume with the CPU reference renderer (cv_render;
+   * the WebGL2 viewer does the same math). density and light are per voxel (x fastest), each
+   * read as clamp(v, 0, 1); light is normally clamp(I_K, 0, 1) from shadeThesis. Returns RGB
+   * floats, 3 per pixel, rows from the top-left, no gamma.
+   */
+  render(density: Float32Array, light: Float32Array, dims: readonly [number, number, number],
+    view: RenderView, width: number, height: number): RenderResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_render', -2);
+    if (density.length !== n || light.length !== n) {
+      throw new Error(`cv_render: density and light need ${n} values for dims ${nx}x${ny}x${nz}, have ${density.length} and ${light.length}`);
+    }
+    if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1 ||
+      width * height > RENDER_MAX_PIXELS) {
+      throw new CoreError('cv_render', -8);
+    }
+    const values = renderViewArray(view);
+    if (values.length !== VIEW_DOUBLES) throw new CoreError('cv_render', -7);
+    const bytes4 = (n * 4 + 15) & ~15;
+    const viewBytes = VIEW_DOUBLES * 8 + 8;
+    const pixels = width * height;
+    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16, (ptr) => {
+      const pDensity = ptr, pLight = ptr + bytes4, pView = (ptr + 2 * bytes4 + 7) & ~7;
+      const pRgb = pView + viewBytes;
+      this.f32(pDensity, n).set(density);
+      this.f32(pLight, n).set(light);
+      new Float64Array(this.exports.memory.buffer, pView, VIEW_DOUBLES).set(values);
+      const t0 = performance.now();
+      const err = this.exports.cv_render(pDensity, pLight, nx, ny, nz, pView, width, height, pRgb);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_render', err);
+      return { rgb: this.f32(pRgb, 3 * pixels).slice(), ms };
+    });
+  }
+}
+
+/** Doubles in cv_render's view array (CV_VIEW_DOUBLES). */
+export const VIEW_DOUBLES = 19;
+/** Most pixels cv_render draws in one call (CV_RENDER_MAX_PIXELS). */
+export const RENDER_MAX_PIXELS = 2 ** 26;
+/** Most slices per box diagonal (CV_RENDER_MAX_SLICES). */
+export const RENDER_MAX_SLICES = 4000;
+
+/** A view for Core.render. World units: the grid's longest side spans [-1, 1]. */
+export interface RenderView {
+  eye: readonly [number, number, number];
+  target: readonly [number, number, number];
+  /** Default 0, 0, 1. Must not be parallel to target - eye. */
+  up?: readonly [number, number, number];
+  /** Horizontal field of view in degrees, in (0, 180). Default 50. */
+  fovDeg?: number;
+  /** Samples per box diagonal, an integer in 1..4000. Default 100. */
+  slices?: number;
+  /** Sample offset: samples at (m + jitter) * step from the eye; in [0, 1). Default 0.5. */
+  jitter?: number;
+  /** Light colour RGB (>= 0). Default 1, 1, 1. */
+  lightColor?: readonly [number, number, number];
+  /** Multiplies the light colour (>= 0). Default 1. */
+  lightIntensity?: number;
+  /** Background RGB (>= 0), seen through (1 - opacity). Default 0, 0, 0. */
+  background?: readonly [number, number, number];
+}
+
+export const RENDER_DEFAULTS = {
+  up: [0, 0, 1] as const,
+  fovDeg: 50,
+  slices: 100,
+  jitter: 0.5,
+  lightColor: [1, 1, 1] as const,
+  lightIntensity: 1,
+  background: [0, 0, 0] as const,
+};
+
+export interface RenderResult {
+  /** RGB floats, 3 per pixel, rows from the top-left. */
+  rgb: Float32Array;
+  /** Time of the cv_render call alone, in milliseconds. */
+  ms: number;
+}
+
+/** The view array cv_render takes (layout in wasm/cloudview.h), defaults filled in. */
+export function renderViewArray(view: RenderView): Float64Array {
+  const d = RENDER_DEFAULTS;
+  return Float64Array.from([
+    ...view.eye, ...view.target, ...(view.up ?? d.up), view.fovDeg ?? d.fovDeg, view.slices ?? d.slices,
+    view.jitter ?? d.jitter, ...(view.lightColor ?? d.lightColor), view.lightIntensity ?? d.lightIntensity,
+    ...(view.background ?? d.background),
+  ]);
+}
+
+/**
+ * What an 8-bit UNORM texture stores: round(clamp(v, 0, 1) * 255) / 255 (NaN -> 0). The GPU
+ * samples density and light from such textures, so the CPU reference quantizes the same way.
+ */
+export function quantize8(values: Float32Array): Float32Array {
+  const out = new Float32Array(values.length);
+  for (let i = 0; i < values.length; i++) {
+    const v = values[i];
+    const c = v > 0 ? (v < 1 ? v : 1) : 0;
+    out[i] = Math.round(c * 255) / 255;
+  }
+  return out;
 }

@@ -14,6 +14,8 @@ export interface CoreExports {
   cv_thesis_blur(lightKind: number, lx: number, ly: number, lz: number,
     kx: number, ky: number, kz: number): number;
   cv_thesis_constant(): number;
+  cv_render(density: number, light: number, nx: number, ny: number, nz: number, view: number,
+    width: number, height: number, rgbOut: number): number;
 }
 
 export async function instantiateCore(bytes: BufferSource): Promise<CoreExports> {

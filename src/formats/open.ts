@@ -1,6 +1,7 @@
 // Picks the reader for a grid file. Each reader says whether it claims the file (magic bytes
 // first, then the name's extension); add new formats to READERS.
 import { type Grid, GridError } from './grid.js';
+import { parseMitsubaVol } from './mitsuba.js';
 import { parseNrrd } from './nrrd.js';
 import { parseRaw, parseTypeOption } from './raw.js';
 
@@ -25,6 +26,12 @@ const READERS: Reader[] = [
     // By extension too, so a .nrrd file with a bad magic gets the NRRD reader's message.
     claims: (bytes, ext) => startsWith(bytes, 'NRRD') || ext === '.nrrd' || ext === '.nhdr',
     open: (bytes, name) => parseNrrd(bytes, name),
+  },
+  {
+    describe: 'Mitsuba grid volume (.vol)',
+    // Magic "VOL" (unless raw --dims were given), or the extension so a bad magic gets this reader's message.
+    claims: (bytes, ext, options) => ext === '.vol' || (startsWith(bytes, 'VOL') && options.dims === undefined),
+    open: (bytes, name) => parseMitsubaVol(bytes, name),
   },
   {
     describe: 'raw (with --dims NX,NY,NZ and --type float32|uint8|uint16)',

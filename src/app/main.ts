@@ -1,0 +1,149 @@
+// The page: one CloudView over the whole window, the control panel, HUD, drop zone, error
+// banner, and the view state mirrored in the URL fragment.
+import { CloudView } from '../embed/cloud-view.js';
+import { formatFragment, parseFragment } from './state.js';
+import { autoTransfer } from './auto-transfer.js';
+import { Panel } from './ui/panel.js';
+import { formatHud } from './ui/hud.js';
+import { el } from './ui/dom.js';
+
+const $ = (id: string) => document.getElementById(id)!;
+const canvas = $('view') as HTMLCanvasElement;
+const banner = $('banner');
+const notices = $('notices');
+const progress = $('progress');
+const hud = $('hud');
+
+function showError(message: string): void {
+  banner.replaceChildren(el('span', { text: message }), el('button', { type: 'button', text: 'dismiss' }));
+  (banner.querySelector('button') as HTMLButtonElement).onclick = () => { banner.hidden = true; };
+  banner.hidden = false;
+}
+
+function notice(text: string): void {
+  const n = el('div', { text });
+  notices.append(n);
+  setTimeout(() => n.remove(), 8000);
+}
+
+function setProgress(loaded: number, total: number | null): void {
+  progress.hidden = false;
+  (progress.firstElementChild as HTMLElement).style.width = total ? `${Math.min(100, (100 * loaded) / total)}%` : '50%';
+}
+
+const parsed = parseFragment(location.hash);
+for (const n of parsed.notices) notice(`Link: ${n}`);
+const urlHadTf = /(^|[#&])tf=/.test(location.hash);
+
+let view: CloudView;
+try {
+  view = new CloudView(canvas, { state: parsed.state, controls: 'full', autoTransfer });
+} catch (e) {
+  showError(`cloudview cannot start: ${(e as Error).message}`);
+  throw e;
+}
+(globalThis as unknown as { cloudview: unknown }).cloudview = { view, formatFragment, parseFragment };
+
+view.addEventListener('ready', () => { document.documentElement.dataset.ready = '1'; });
+view.addEventListener('busy', () => { delete document.documentElement.dataset.ready; });
+view.addEventListener('error', (e) => showError((e as CustomEvent<{ message: string }>).detail.message));
+view.addEventListener('shade', (e) => {
+  const d = (e as CustomEvent<{ replaced: number }>).detail;
+  if (d.replaced) notice(`${d.replaced} NaN/Inf values were replaced by 0 or 1`);
+});
+view.addEventListener('frame', () => { hud.textContent = formatHud(view.stats); });
+
+// The URL follows the view, debounced; a dropped file cannot be linked.
+let localFile: string | null = null;
+let urlTimer = 0;
+view.addEventListener('statechange', () => {
+  clearTimeout(urlTimer);
+  urlTimer = window.setTimeout(() => history.replaceState(null, '', '#' + formatFragment(view.state)), 250);
+});
+window.addEventListener('hashchange', () => {
+  const p = parseFragment(location.hash, view.state);
+  for (const n of p.notices) notice(`Link: ${n}`);
+  if (formatFragment(p.state) !== formatFragment(view.state)) view.setState(p.state);
+});
+
+const panel = new Panel($('panel'), view, {
+  samples: [{ id: 'procedural', title: 'Procedural cumulus (64^3)' }, { id: 'wdas', title: 'Disney cloud (126x86x154)' }],
+  openFile: (f) => openFile(f),
+  openSample: (id) => open(`sample:${id}`),
+  copyLink: () => {
+    const url = location.href.split('#')[0] + '#' + formatFragment(view.state);
+    navigator.clipboard?.writeText(url).catch(() => undefined);
+    panel.linkNote.textContent = localFile
+      ? `Copied. Note: "${localFile}" was dropped from your computer, so the link cannot load it; it opens the other settings.`
+      : 'Copied the link to this view.';
+  },
+});
+
+async function open(src: string | File | { bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string },
+  keepTransfer = false): Promise<void> {
+  banner.hidden = true;
+  try {
+    await view.load(src, setProgress, keepTransfer);
+    localFile = typeof src === 'string' ? null : src.name;
+  } catch {
+    // The error event already showed the banner; the previous cloud stays on screen.
+  } finally {
+    progress.hidden = true;
+  }
+}
+
+async function openFile(file: File): Promise<void> {
+  if (/\.raw$/i.test(file.name)) {
+    const answer = await askRawDims(file.name);
+    if (!answer) return;
+    open({ bytes: new Uint8Array(await file.arrayBuffer()), name: file.name, ...answer });
+  } else {
+    open(file);
+  }
+}
+
+function askRawDims(name: string): Promise<{ dims: [number, number, number]; type: string } | null> {
+  const dims = el('input', { type: 'text', value: '64,64,64', 'aria-label': 'dims' });
+  const type = el('select', {}, el('option', { value: 'float32', text: 'float32' }), el('option', { value: 'uint8', text: 'uint8' }), el('option', { value: 'uint16', text: 'uint16' }));
+  const ok = el('button', { type: 'submit', text: 'Open' });
+  const cancel = el('button', { type: 'button', text: 'Cancel' });
+  const form = el('form', { method: 'dialog' }, el('p', { text: `${name} is raw: give its size (x fastest) and value type.` }),
+    el('label', {}, 'dims NX,NY,NZ ', dims), el('label', {}, ' type ', type), el('p', {}, ok, cancel));
+  const dialog = el('dialog', {}, form);
+  document.body.append(dialog);
+  return new Promise((resolve) => {
+    cancel.onclick = () => { dialog.close(); dialog.remove(); resolve(null); };
+    form.onsubmit = (e) => {
+      e.preventDefault();
+      const d = dims.value.split(/[,x ]+/).map(Number);
+      dialog.close();
+      dialog.remove();
+      if (d.length !== 3 || d.some((x) => !Number.isInteger(x) || x < 1)) {
+        showError(`${name}: dims must be three positive integers NX,NY,NZ, found "${dims.value}"`);
+        resolve(null);
+      } else resolve({ dims: d as [number, number, number], type: type.value });
+    };
+    dialog.showModal();
+  });
+}
+
+// Drop anywhere on the page.
+const drop = $('drop');
+let dragDepth = 0;
+window.addEventListener('dragenter', (e) => { e.preventDefault(); dragDepth++; drop.hidden = false; });
+window.addEventListener('dragleave', () => { if (--dragDepth <= 0) { dragDepth = 0; drop.hidden = true; } });
+window.addEventListener('dragover', (e) => e.preventDefault());
+window.addEventListener('drop', (e) => {
+  e.preventDefault();
+  dragDepth = 0;
+  drop.hidden = true;
+  const f = e.dataTransfer?.files?.[0];
+  if (f) openFile(f);
+});
+
+// Open what the link names (the bundled sample by default). A link without src was made from
+// a dropped file, which cannot be reopened.
+if (location.hash.length > 1 && !/(^|[#&])src=/.test(location.hash)) {
+  notice('Link: this link was made from a dropped file, which cannot be reopened; showing the sample.');
+}
+open(parsed.state.src ?? 'sample:procedural', urlHadTf);

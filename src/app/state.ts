@@ -1,0 +1,176 @@
+// The whole view lives in the URL fragment as readable key=value pairs joined by '&', e.g.
+// #src=samples/wdas_cloud.nrrd&light=40,30,10&camera=0,-4,2. Nothing read from a URL is
+// trusted: every value is validated, and a bad one falls back to its default with a notice.
+import type { Light, Order } from '../core/cloudview.js';
+import { ORDERS } from '../core/cloudview.js';
+import { DEFAULT_TF, formatTransfer, parseTransfer, type TransferFunction } from './transfer.js';
+import type { Vec3 } from '../render/camera.js';
+
+export type UpAxis = 'z' | 'y';
+export type Slices = 'thesis' | 'auto' | number;
+export const MODELS = ['thesis'] as const;
+export type Model = (typeof MODELS)[number];
+
+export interface ViewState {
+  /** A URL (relative to the page, or http/https), or sample:ID; null for a dropped file. */
+  src: string | null;
+  light: Light;
+  color: Vec3;
+  intensity: number;
+  camera: Vec3;
+  target: Vec3;
+  up: UpAxis;
+  fov: number;
+  model: Model;
+  order: Order;
+  slices: Slices;
+  lod: boolean;
+  /** Ray sample offset in [0, 1), or -1 for per-pixel jitter (the default). */
+  jitter: number;
+  tf: TransferFunction;
+  time: number;
+}
+
+export const DEFAULT_STATE: ViewState = {
+  src: 'sample:procedural',
+  light: { kind: 'point', xyz: [40, 30, 30] },
+  color: [1, 0.97, 0.92],
+  intensity: 1,
+  camera: [2.6, -3.2, 1.2],
+  target: [0, 0, 0],
+  up: 'z',
+  fov: 50,
+  model: 'thesis',
+  order: 'radix',
+  slices: 'auto',
+  lod: true,
+  jitter: -1,
+  tf: DEFAULT_TF,
+  time: 0,
+};
+
+const MAX_COORD = 1e9;
+const MAX_SRC = 2048;
+
+function vec3(s: string, limit: number, name: string): Vec3 {
+  const parts = s.split(',');
+  const v = parts.map(Number);
+  if (parts.length !== 3 || parts.some((p) => p.trim() === '') || v.some((x) => !Number.isFinite(x) || Math.abs(x) > limit)) {
+    throw new Error(`${name}: expected three numbers X,Y,Z within ±${limit}`);
+  }
+  return [v[0], v[1], v[2]];
+}
+
+function number(s: string, lo: number, hi: number, name: string): number {
+  const v = Number(s);
+  if (s.trim() === '' || !Number.isFinite(v) || v < lo || v > hi) throw new Error(`${name}: expected a number in [${lo}, ${hi}]`);
+  return v;
+}
+
+/** Only relative paths, sample:ID and http(s) URLs; never javascript:, data:, blob: etc. */
+export function validateSrc(s: string): string {
+  if (s.length > MAX_SRC) throw new Error('src: too long');
+  if (/^sample:[a-z0-9_-]{1,40}$/.test(s)) return s;
+  const scheme = /^([a-zA-Z][a-zA-Z0-9+.-]*):/.exec(s);
+  if (scheme && !/^https?$/i.test(scheme[1])) throw new Error(`src: only http(s) URLs, relative paths or sample:ID, found "${scheme[1]}:"`);
+  if (/[\u0000-\u001f]/.test(s)) throw new Error('src: control characters');
+  return s;
+}
+
+export interface ParsedState { state: ViewState; notices: string[] }
+
+/** Parses a fragment ("#a=b&c=d" or "a=b&c=d"); unknown keys and bad values become notices. */
+export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_STATE): ParsedState {
+  const state: ViewState = structuredClone(defaults);
+  const notices: string[] = [];
+  const text = fragment.startsWith('#') ? fragment.slice(1) : fragment;
+  if (text.length > 8192) return { state, notices: ['the link is too long; using the defaults'] };
+  if (!text) return { state, notices };
+  let haveLight = false;
+  for (const pair of text.split('&')) {
+    if (!pair) continue;
+    const eq = pair.indexOf('=');
+    let key: string, value: string;
+    try {
+      key = decodeURIComponent(eq < 0 ? pair : pair.slice(0, eq));
+      value = eq < 0 ? '' : decodeURIComponent(pair.slice(eq + 1).replace(/\+/g, ' '));
+    } catch {
+      notices.push('a link parameter is not valid URL encoding; ignored');
+      continue;
+    }
+    try {
+      switch (key) {
+        case 'src': state.src = validateSrc(value); break;
+        case 'light':
+        case 'sun': {
+          if (haveLight) throw new Error('give either light or sun, not both');
+          haveLight = true;
+          const xyz = vec3(value, MAX_COORD, key);
+          if (key === 'sun' && xyz.every((x) => x === 0)) throw new Error('sun: direction must not be zero');
+          state.light = { kind: key === 'light' ? 'point' : 'directional', xyz };
+          break;
+        }
+        case 'color': {
+          const c = vec3(value, 1, 'color');
+          if (c.some((x) => x < 0)) throw new Error('color: components in [0, 1]');
+          state.color = c;
+          break;
+        }
+        case 'intensity': state.intensity = number(value, 0, 100, 'intensity'); break;
+        case 'camera': state.camera = vec3(value, 1e4, 'camera'); break;
+        case 'target': state.target = vec3(value, 1e4, 'target'); break;
+        case 'up':
+          if (value !== 'z' && value !== 'y') throw new Error('up: expected z or y');
+          state.up = value;
+          break;
+        case 'fov': state.fov = number(value, 5, 150, 'fov'); break;
+        case 'model':
+          if (!(MODELS as readonly string[]).includes(value)) throw new Error(`model: expected one of ${MODELS.join(', ')}`);
+          state.model = value as Model;
+          break;
+        case 'order':
+          if (!(ORDERS as readonly string[]).includes(value)) throw new Error(`order: expected one of ${ORDERS.join(', ')}`);
+          state.order = value as Order;
+          break;
+        case 'slices':
+          state.slices = value === 'thesis' || value === 'auto' ? value : Math.round(number(value, 1, 4000, 'slices'));
+          break;
+        case 'lod':
+          if (value !== '0' && value !== '1') throw new Error('lod: expected 0 or 1');
+          state.lod = value === '1';
+          break;
+        case 'jitter':
+          state.jitter = value === '-1' ? -1 : number(value, 0, 0.999999, 'jitter');
+          break;
+        case 'tf': state.tf = parseTransfer(value); break;
+        case 'time': state.time = Math.round(number(value, 0, 1e6, 'time')); break;
+        default: throw new Error(`unknown parameter "${key.slice(0, 40)}"`);
+      }
+    } catch (e) {
+      notices.push(`${(e as Error).message}; using the default`);
+    }
+  }
+  if (state.camera.every((x, i) => x === state.target[i])) {
+    notices.push('camera equals target; using the default camera');
+    state.camera = [...defaults.camera];
+    state.target = [...defaults.target];
+  }
+  return { state, notices };
+}
+
+const num = (x: number) => String(Number(x.toPrecision(6)));
+const v3 = (v: readonly number[]) => v.map(num).join(',');
+
+/** The fragment for a state (without '#'); keys in a fixed order, values readable. */
+export function formatFragment(s: ViewState): string {
+  const parts: [string, string][] = [];
+  if (s.src !== null) parts.push(['src', s.src]);
+  parts.push([s.light.kind === 'point' ? 'light' : 'sun', v3(s.light.xyz)]);
+  parts.push(['color', v3(s.color)], ['intensity', num(s.intensity)], ['camera', v3(s.camera)],
+    ['target', v3(s.target)], ['up', s.up], ['fov', num(s.fov)], ['model', s.model], ['order', s.order],
+    ['slices', String(s.slices)], ['lod', s.lod ? '1' : '0'], ['tf', formatTransfer(s.tf)], ['time', String(s.time)]);
+  if (s.jitter !== -1) parts.push(['jitter', num(s.jitter)]);
+  // Keep ',', ';' and ':' readable: they are legal in a fragment.
+  const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');
+  return parts.map(([k, v]) => `${k}=${enc(v)}`).join('&');
+}

@@ -1,0 +1,140 @@
+// The control panel: source, light, model and order, slices, transfer function, link.
+import type { CloudView } from '../../embed/cloud-view.js';
+import { ORDERS, type Light } from '../../core/cloudview.js';
+import { length, normalize, type Vec3 } from '../../render/camera.js';
+import { TransferWidget } from './tf-widget.js';
+import { el, labelled, select } from './dom.js';
+import type { ViewState } from '../state.js';
+
+export interface PanelHooks {
+  openFile(file: File): void;
+  openSample(id: string): void;
+  copyLink(): void;
+  samples: readonly { id: string; title: string }[];
+}
+
+const toHex = (c: Vec3) => '#' + c.map((x) => Math.round(Math.min(1, Math.max(0, x)) * 255).toString(16).padStart(2, '0')).join('');
+const fromHex = (h: string): Vec3 => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16) / 255) as Vec3;
+
+export class Panel {
+  private tf: TransferWidget;
+  private kind: HTMLSelectElement;
+  private dist: HTMLInputElement;
+  private distText: HTMLSpanElement;
+  private color: HTMLInputElement;
+  private intensity: HTMLInputElement;
+  private order: HTMLSelectElement;
+  private slices: HTMLSelectElement;
+  private manual: HTMLInputElement;
+  private lod: HTMLInputElement;
+  private up: HTMLSelectElement;
+  private sample: HTMLSelectElement;
+  readonly linkNote: HTMLParagraphElement;
+  readonly source: HTMLParagraphElement;
+
+  constructor(root: HTMLElement, private view: CloudView, hooks: PanelHooks) {
+    const file = el('input', { type: 'file', accept: '.nrrd,.nhdr,.raw,.vol' });
+    file.onchange = () => { if (file.files?.[0]) hooks.openFile(file.files[0]); file.value = ''; };
+    this.sample = select([['', 'sample...'], ...hooks.samples.map((s) => [s.id, s.title] as const)], '');
+    this.sample.onchange = () => { if (this.sample.value) hooks.openSample(this.sample.value); this.sample.value = ''; };
+    this.source = el('p', { class: 'hint' });
+    this.kind = select([['point', 'point light'], ['directional', 'sun (directional)']], 'point');
+    this.dist = el('input', { type: 'range', min: 0, max: 1, step: 0.001 });
+    this.distText = el('span', { class: 'hint' });
+    this.color = el('input', { type: 'color' });
+    this.intensity = el('input', { type: 'range', min: 0, max: 3, step: 0.01 });
+    const model = select([['thesis', 'Thesis (Walkington 2004)']], 'thesis');
+    this.order = select(ORDERS.map((o) => [o, o] as const), 'radix');
+    this.slices = select([['auto', 'auto (voxels on screen)'], ['thesis', 'thesis (by distance)'], ['manual', 'manual']], 'auto');
+    this.manual = el('input', { type: 'number', min: 1, max: 4000, step: 10, value: 100 });
+    this.lod = el('input', { type: 'checkbox' });
+    this.up = select([['z', 'z up (forecast grids)'], ['y', 'y up']], 'z');
+    const copy = el('button', { type: 'button', text: 'Copy link' });
+    copy.onclick = () => hooks.copyLink();
+    this.linkNote = el('p', { class: 'hint' });
+    this.tf = new TransferWidget(view.state.tf, (tf) => view.setState({ tf }));
+
+    root.append(
+      el('h2', { text: 'Cloud' }), el('div', { class: 'row' }, this.sample, file), this.source,
+      el('p', { class: 'hint', text: 'Or drop a file anywhere: NRRD, raw (asks for dims), Mitsuba .vol.' }),
+      el('h2', { text: 'Light' }), labelled('kind', this.kind), labelled('distance', this.dist), this.distText,
+      labelled('colour', this.color), labelled('intensity', this.intensity),
+      el('p', { class: 'hint', text: 'Shift-drag or right-drag on the view moves the light around the cloud.' }),
+      el('h2', { text: 'Shading' }), labelled('model', model), labelled('order', this.order),
+      el('h2', { text: 'Rendering' }), labelled('slices', this.slices), labelled('manual slices', this.manual),
+      labelled('half-res texture when far', this.lod), labelled('up axis', this.up),
+      el('p', { class: 'hint', text: 'Drag: orbit. Wheel: zoom. Ctrl/middle-drag: pan. WASD QE: fly, arrows: look.' }),
+      el('h2', { text: 'Transfer function' }), this.tf.element,
+      el('h2', { text: 'Share' }), copy, this.linkNote,
+    );
+
+    this.kind.onchange = () => {
+      const l = view.state.light;
+      const dir = normalize(l.xyz);
+      const light: Light = this.kind.value === 'point'
+        ? { kind: 'point', xyz: dir.map((x) => x * 50) as Vec3 }
+        : { kind: 'directional', xyz: dir };
+      view.setLight(light);
+    };
+    this.dist.oninput = () => {
+      const l = view.state.light;
+      if (l.kind !== 'point') return;
+      const d = this.distanceFromSlider(Number(this.dist.value));
+      view.setDragging(true);
+      view.setLight({ kind: 'point', xyz: normalize(l.xyz).map((x) => Number((x * d).toPrecision(6))) as Vec3 });
+    };
+    this.dist.onchange = () => view.setDragging(false);
+    this.color.oninput = () => view.setState({ color: fromHex(this.color.value) });
+    this.intensity.oninput = () => view.setState({ intensity: Number(this.intensity.value) });
+    this.order.onchange = () => view.setState({ order: this.order.value as ViewState['order'] });
+    const slices = () => view.setState({ slices: this.slices.value === 'manual' ? Math.max(1, Math.min(4000, Math.round(Number(this.manual.value) || 100))) : this.slices.value as 'auto' | 'thesis' });
+    this.slices.onchange = slices;
+    this.manual.onchange = () => { this.slices.value = 'manual'; slices(); };
+    this.lod.onchange = () => view.setState({ lod: this.lod.checked });
+    this.up.onchange = () => view.setState({ up: this.up.value as 'z' | 'y' });
+    view.addEventListener('statechange', () => this.sync());
+    view.addEventListener('load', () => {
+      const info = view.info;
+      if (info) {
+        this.tf.setHistogram(info.histogram, info.min, info.max);
+        this.source.textContent = `${info.name}: ${info.format}, ${info.dims.join(' x ')} ${info.valueType}, values ${info.min.toPrecision(3)}..${info.max.toPrecision(3)}`;
+      }
+    });
+    this.sync();
+  }
+
+  /** Log scale from just outside the grid to 10^4 units. */
+  private minDistance(): number {
+    const d = this.view.info?.dims ?? [1, 1, 1];
+    const h = 2 / Math.max(...d);
+    return 1.02 * h * Math.hypot(...d) / 2;
+  }
+
+  private distanceFromSlider(s: number): number {
+    const lo = this.minDistance();
+    return lo * Math.pow(1e4 / lo, s);
+  }
+
+  private sliderFromDistance(d: number): number {
+    const lo = this.minDistance();
+    return Math.min(1, Math.max(0, Math.log(d / lo) / Math.log(1e4 / lo)));
+  }
+
+  sync(): void {
+    const s = this.view.state;
+    this.kind.value = s.light.kind;
+    this.dist.disabled = s.light.kind !== 'point';
+    const d = length(s.light.xyz);
+    if (document.activeElement !== this.dist) this.dist.value = String(this.sliderFromDistance(d));
+    this.distText.textContent = s.light.kind === 'point'
+      ? `${d.toPrecision(4)} units from the centre (thesis regime 25-75)` : 'at infinity';
+    this.color.value = toHex(s.color);
+    this.intensity.value = String(s.intensity);
+    this.order.value = s.order;
+    this.slices.value = typeof s.slices === 'number' ? 'manual' : s.slices;
+    if (typeof s.slices === 'number') this.manual.value = String(s.slices);
+    this.lod.checked = s.lod;
+    this.up.value = s.up;
+    this.tf.set(s.tf);
+  }
+}

@@ -1,0 +1,481 @@
+// CloudView: one lit, self-shadowed cloud in a canvas. It owns the WebGL2 renderer, a
+// shading worker (the wasm core), the camera and the view state, and reports what happens as
+// events: load, shade, frame, error, statechange, ready. The page and <cloud-view> use it.
+import type { Light } from '../core/cloudview.js';
+import { VolumeRenderer } from '../render/renderer.js';
+import { chooseSlices, type SliceChoice } from '../render/slices.js';
+import { distance, fly, look, orbit, pan, rotate, zoom, basis, cross, normalize, type Camera, type Vec3 } from '../render/camera.js';
+import { DEFAULT_STATE, type ViewState } from '../app/state.js';
+import { formatTransfer, type TransferFunction } from '../app/transfer.js';
+import { fetchLimited, DEFAULT_FETCH_LIMIT } from '../app/fetch-limited.js';
+import { LatestWins } from '../app/shade-scheduler.js';
+import type { FromWorker, LoadedInfo, LoadSource, ToWorker } from '../app/protocol.js';
+
+export type Controls = 'none' | 'minimal' | 'full';
+
+export interface CloudViewOptions {
+  state?: Partial<ViewState>;
+  /** none: no input; minimal: orbit and zoom; full: also pan, fly (keys), light drag. */
+  controls?: Controls;
+  /** URL of the bundled worker (dist/public/worker.js); default next to this module's bundle. */
+  workerUrl?: string | URL;
+  background?: Vec3;
+  /** Largest remote file fetched, in bytes. */
+  fetchLimit?: number;
+  /** Sample catalogue: id -> how to load it. */
+  samples?: Record<string, SampleSource>;
+  /** The transfer function a newly loaded grid starts with (default: keep the current one). */
+  autoTransfer?: (info: LoadedInfo) => TransferFunction;
+}
+
+export type SampleSource =
+  | { kind: 'procedural'; dims: [number, number, number]; seed: number; up?: 'z' | 'y' }
+  | { kind: 'file'; file: string; up?: 'z' | 'y' };
+
+export const DEFAULT_SAMPLES: Record<string, SampleSource> = {
+  procedural: { kind: 'procedural', dims: [64, 64, 64], seed: 7, up: 'z' },
+  wdas: { kind: 'file', file: 'samples/wdas_cloud.nrrd', up: 'y' },
+};
+
+export interface ViewStats {
+  /** Median frame time over the last second, ms (GPU work included: the frame is synced). */
+  frameMs: number;
+  fps: number;
+  shadeMs: number;
+  shadeHalf: boolean;
+  slices: number;
+  lod: 0 | 1;
+  textureBytes: number;
+  dims: [number, number, number] | null;
+}
+
+type ShadeJob = { generation: number; half: boolean };
+type WithoutId<T> = T extends unknown ? Omit<T, 'id'> : never;
+
+const HALF_RES_ABOVE_MS = 60; // re-shade at half resolution while dragging when a full shade takes longer
+
+export class CloudView extends EventTarget {
+  readonly canvas: HTMLCanvasElement;
+  state: ViewState;
+  info: LoadedInfo | null = null;
+  readonly stats: ViewStats = { frameMs: 0, fps: 0, shadeMs: 0, shadeHalf: false, slices: 0, lod: 0, textureBytes: 0, dims: null };
+
+  private gl: WebGL2RenderingContext;
+  private renderer: VolumeRenderer | null;
+  private worker: Worker;
+  private nextId = 1;
+  private pending = new Map<number, { resolve(m: FromWorker): void; reject(e: Error): void }>();
+  private generation = 0;
+  private shadedGeneration = -1;
+  private lastUpload: { dims: [number, number, number]; rg8: Uint8Array; half: boolean } | null = null;
+  private lastFullShadeMs = 0;
+  private scheduler: LatestWins<ShadeJob>;
+  private frameTimes: { t: number; ms: number }[] = [];
+  private redrawQueued = false;
+  private disposed = false;
+  private lost = false;
+  private dragging = false;
+  private keys = new Set<string>();
+  private controls: Controls;
+  private background: Vec3;
+  private fetchLimit: number;
+  private samples: Record<string, SampleSource>;
+  private abort: AbortController | null = null;
+  private resizeObserver: ResizeObserver | null = null;
+  private cleanups: (() => void)[] = [];
+  private isReady = false;
+  private autoTransfer: ((info: LoadedInfo) => TransferFunction) | null;
+
+  constructor(canvas: HTMLCanvasElement, options: CloudViewOptions = {}) {
+    super();
+    this.canvas = canvas;
+    this.state = { ...structuredClone(DEFAULT_STATE), ...(options.state ?? {}) };
+    this.controls = options.controls ?? 'full';
+    this.background = options.background ?? [0.36, 0.52, 0.74];
+    this.fetchLimit = options.fetchLimit ?? DEFAULT_FETCH_LIMIT;
+    this.samples = options.samples ?? DEFAULT_SAMPLES;
+    this.autoTransfer = options.autoTransfer ?? null;
+    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
+    if (!gl) throw new Error('WebGL2 is not available in this browser');
+    this.gl = gl;
+    this.renderer = new VolumeRenderer(gl);
+    this.worker = new Worker(options.workerUrl ?? new URL('./worker.js', import.meta.url), { type: 'module' });
+    this.worker.onmessage = (e: MessageEvent<FromWorker>) => this.onWorkerMessage(e.data);
+    this.worker.onerror = (e) => this.fail(`shading worker failed: ${e.message || 'could not start'}`);
+    this.scheduler = new LatestWins((job) => this.runShade(job));
+    this.listen(canvas, 'webglcontextlost', (e) => { e.preventDefault(); this.lost = true; });
+    this.listen(canvas, 'webglcontextrestored', () => this.restoreContext());
+    if (typeof ResizeObserver !== 'undefined') {
+      this.resizeObserver = new ResizeObserver(() => this.requestRedraw());
+      this.resizeObserver.observe(canvas);
+    }
+    if (this.controls !== 'none') this.attachControls();
+  }
+
+  // --- public API ------------------------------------------------------------------------
+
+  get ready(): boolean {
+    return this.isReady;
+  }
+
+  /** Loads a grid: a URL or sample:ID, a File, or bytes with a name. Rejects with a clear
+   * message; the previous cloud stays on screen when it fails. */
+  async load(src: string | File | { bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string },
+    onProgress?: (loaded: number, total: number | null) => void, keepTransfer = false): Promise<LoadedInfo> {
+    this.setReady(false);
+    this.abort?.abort();
+    const abort = (this.abort = new AbortController());
+    try {
+      let source: LoadSource;
+      let up: 'z' | 'y' | undefined;
+      if (typeof src === 'string') {
+        const sample = /^sample:(.+)$/.exec(src);
+        if (sample) {
+          const entry = this.samples[sample[1]];
+          if (!entry) throw new Error(`unknown sample "${sample[1]}"`);
+          up = entry.up;
+          source = entry.kind === 'procedural'
+            ? { kind: 'procedural', dims: entry.dims, seed: entry.seed }
+            : { kind: 'bytes', bytes: await fetchLimited(new URL(entry.file, document.baseURI).href, this.fetchLimit, onProgress, abort.signal), name: entry.file.split('/').pop()! };
+        } else {
+          const url = new URL(src, document.baseURI).href;
+          source = { kind: 'bytes', bytes: await fetchLimited(url, this.fetchLimit, onProgress, abort.signal), name: decodeURIComponent(url.split('/').pop() || url) };
+        }
+      } else if (src instanceof File) {
+        if (src.size > this.fetchLimit) throw new Error(`${src.name}: file too large (${src.size} bytes, limit ${this.fetchLimit})`);
+        source = { kind: 'bytes', bytes: new Uint8Array(await src.arrayBuffer()), name: src.name };
+      } else {
+        source = { kind: 'bytes', ...src };
+      }
+      const info = await this.loadSource(source, abort.signal);
+      if (typeof src === 'string') this.state.src = src;
+      else this.state.src = null;
+      if (up) this.state.up = up;
+      if (this.autoTransfer && !keepTransfer) this.state.tf = this.autoTransfer(info);
+      this.afterLoad(info);
+      return info;
+    } catch (e) {
+      if ((e as Error).name !== 'AbortError') this.fail((e as Error).message);
+      this.maybeReady();
+      throw e;
+    }
+  }
+
+  /** Module API: shows a density grid given as values (x fastest). */
+  async setVolume(data: Float32Array, dims: [number, number, number], name = 'volume'): Promise<LoadedInfo> {
+    this.setReady(false);
+    const info = await this.loadSource({ kind: 'grid', dims, data: data.slice(), name });
+    this.state.src = null;
+    if (this.autoTransfer) this.state.tf = this.autoTransfer(info);
+    this.afterLoad(info);
+    return info;
+  }
+
+  setLight(light: Light): void {
+    this.setState({ light });
+  }
+
+  setCamera(camera: Camera): void {
+    this.setState({ camera: camera.eye, target: camera.target, fov: camera.fovDeg });
+  }
+
+  get camera(): Camera {
+    return { eye: [...this.state.camera], target: [...this.state.target], up: this.upVector(), fovDeg: this.state.fov };
+  }
+
+  /** Applies part of a state; re-shades only when the light, transfer function, model or
+   * order changed, reloads only when src changed; anything else just redraws. */
+  setState(partial: Partial<ViewState>): void {
+    const before = this.state;
+    this.state = { ...before, ...partial };
+    const reshade = JSON.stringify([before.light, before.model, before.order, formatTransfer(before.tf)])
+      !== JSON.stringify([this.state.light, this.state.model, this.state.order, formatTransfer(this.state.tf)]);
+    if (partial.src !== undefined && partial.src !== before.src && partial.src !== null) {
+      this.load(partial.src).catch(() => undefined);
+    } else if (reshade && this.info) {
+      this.setReady(false);
+      this.reshade(this.dragging);
+    }
+    this.emit('statechange', this.state);
+    this.requestRedraw();
+  }
+
+  /** While true, light changes re-shade at half resolution if full shading is slow. */
+  setDragging(on: boolean): void {
+    const was = this.dragging;
+    this.dragging = on;
+    if (was && !on && this.lastUpload?.half) this.reshade(false);
+  }
+
+  requestRedraw(): void {
+    if (this.redrawQueued || this.disposed) return;
+    this.redrawQueued = true;
+    requestAnimationFrame(() => this.frame());
+  }
+
+  /** Draws synchronously now (tests, benchmarks) and returns the frame time in ms. */
+  drawNow(override: Partial<SliceChoice> = {}): number {
+    return this.draw(override);
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.disposed = true;
+    this.abort?.abort();
+    this.worker.terminate();
+    for (const p of this.pending.values()) p.reject(new Error('view disposed'));
+    this.pending.clear();
+    this.renderer?.dispose();
+    this.renderer = null;
+    this.resizeObserver?.disconnect();
+    for (const c of this.cleanups) c();
+    this.cleanups = [];
+    this.gl.getExtension('WEBGL_lose_context')?.loseContext();
+  }
+
+  // --- loading and shading ------------------------------------------------------------------
+
+  private request(msg: WithoutId<ToWorker>, transfer: Transferable[] = []): Promise<FromWorker> {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ ...msg, id }, transfer);
+    });
+  }
+
+  private onWorkerMessage(m: FromWorker): void {
+    const p = this.pending.get(m.id);
+    if (!p) return;
+    this.pending.delete(m.id);
+    if (m.type === 'error') p.reject(new Error(m.message));
+    else p.resolve(m);
+  }
+
+  private async loadSource(source: LoadSource, signal?: AbortSignal): Promise<LoadedInfo> {
+    const transfer = source.kind === 'bytes' ? [source.bytes.buffer] : source.kind === 'grid' ? [source.data.buffer] : [];
+    const reply = await this.request({ type: 'load', source }, transfer);
+    if (signal?.aborted) throw Object.assign(new Error('aborted'), { name: 'AbortError' });
+    if (reply.type !== 'loaded') throw new Error('unexpected worker reply');
+    return reply.info;
+  }
+
+  private afterLoad(info: LoadedInfo): void {
+    this.info = info;
+    this.generation++;
+    this.emit('load', info);
+    this.emit('statechange', this.state);
+    this.reshade(false);
+  }
+
+  private reshade(half: boolean): void {
+    this.scheduler.submit({ generation: this.generation, half: half && this.lastFullShadeMs > HALF_RES_ABOVE_MS });
+  }
+
+  private async runShade(job: ShadeJob): Promise<void> {
+    if (this.disposed) return;
+    try {
+      const reply = await this.request({ type: 'shade', tf: this.state.tf, light: this.state.light, order: this.state.order, half: job.half });
+      if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
+      if (!reply.half) this.lastFullShadeMs = reply.ms;
+      this.stats.shadeMs = reply.ms;
+      this.stats.shadeHalf = reply.half;
+      this.lastUpload = { dims: reply.dims, rg8: reply.rg8, half: reply.half };
+      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.rg8);
+      this.shadedGeneration = job.generation;
+      this.emit('shade', { ms: reply.ms, half: reply.half, dims: reply.dims, replaced: reply.replaced });
+      // A half-resolution preview that is no longer needed is replaced by the full grid.
+      if (reply.half && !this.dragging) this.reshade(false);
+      this.requestRedraw();
+    } catch (e) {
+      if (!this.disposed) this.fail((e as Error).message);
+    }
+  }
+
+  private fail(message: string): void {
+    this.emit('error', { message });
+  }
+
+  private restoreContext(): void {
+    this.lost = false;
+    this.renderer = new VolumeRenderer(this.gl);
+    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.rg8);
+    this.requestRedraw();
+  }
+
+  // --- drawing ----------------------------------------------------------------------------
+
+  private upVector(): Vec3 {
+    return this.state.up === 'y' ? [0, 1, 0] : [0, 0, 1];
+  }
+
+  private frame(): void {
+    this.redrawQueued = false;
+    if (this.disposed) return;
+    if (this.keys.size) {
+      this.applyKeys();
+      this.requestRedraw();
+    }
+    this.draw({});
+    this.maybeReady();
+  }
+
+  private draw(override: Partial<SliceChoice>): number {
+    if (this.lost || !this.renderer) return 0;
+    const dpr = Math.min(2, globalThis.devicePixelRatio || 1);
+    const w = Math.max(1, Math.round(this.canvas.clientWidth * dpr) || this.canvas.width);
+    const h = Math.max(1, Math.round(this.canvas.clientHeight * dpr) || this.canvas.height);
+    if (this.canvas.width !== w || this.canvas.height !== h) {
+      this.canvas.width = w;
+      this.canvas.height = h;
+    }
+    const cam = this.camera;
+    const dims = this.lastUpload?.dims ?? [1, 1, 1];
+    const s = this.state.slices;
+    const choice = { ...chooseSlices(typeof s === 'number' ? 'manual' : s, typeof s === 'number' ? s : 0,
+      dims, distance(cam), cam.fovDeg, w, this.state.lod), ...override };
+    const t0 = performance.now();
+    this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: this.state.jitter,
+      lightColor: this.state.color, lightIntensity: this.state.intensity, background: this.background }, w, h);
+    // One pixel read back waits for the GPU, so the time is the frame's, not the call's.
+    this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, new Uint8Array(4));
+    const ms = performance.now() - t0;
+    const now = performance.now();
+    this.frameTimes.push({ t: now, ms });
+    while (this.frameTimes.length && this.frameTimes[0].t < now - 1000) this.frameTimes.shift();
+    const sorted = this.frameTimes.map((f) => f.ms).sort((a, b) => a - b);
+    this.stats.frameMs = sorted[sorted.length >> 1];
+    this.stats.fps = this.stats.frameMs > 0 ? 1000 / this.stats.frameMs : 0;
+    this.stats.slices = choice.slices;
+    this.stats.lod = choice.lod;
+    this.stats.textureBytes = this.renderer.textureBytes;
+    this.stats.dims = this.lastUpload?.dims ?? null;
+    this.emit('frame', { ms, slices: choice.slices, lod: choice.lod });
+    return ms;
+  }
+
+  private setReady(on: boolean): void {
+    if (this.isReady === on) return;
+    this.isReady = on;
+    this.emit(on ? 'ready' : 'busy', null);
+  }
+
+  /** Ready: loaded, the latest request shaded at full resolution, and drawn since. */
+  private maybeReady(): void {
+    const ok = this.info !== null && this.shadedGeneration === this.generation && !this.scheduler.busy
+      && this.lastUpload !== null && !this.lastUpload.half && this.pending.size === 0;
+    this.setReady(ok);
+  }
+
+  private emit(type: string, detail: unknown): void {
+    this.dispatchEvent(new CustomEvent(type, { detail }));
+  }
+
+  // --- input ------------------------------------------------------------------------------
+
+  private listen<K extends keyof HTMLElementEventMap>(target: EventTarget, type: K | 'webglcontextlost' | 'webglcontextrestored',
+    fn: (e: HTMLElementEventMap[K]) => void, opts?: AddEventListenerOptions): void {
+    target.addEventListener(type, fn as EventListener, opts);
+    this.cleanups.push(() => target.removeEventListener(type, fn as EventListener, opts));
+  }
+
+  private attachControls(): void {
+    const c = this.canvas;
+    const full = this.controls === 'full';
+    c.style.touchAction = 'none';
+    if (!c.hasAttribute('tabindex')) c.tabIndex = 0;
+    const pointers = new Map<number, { x: number; y: number }>();
+    let mode: 'orbit' | 'pan' | 'light' | null = null;
+    let pinch = 0;
+    this.listen(c, 'contextmenu', (e) => e.preventDefault());
+    this.listen(c, 'pointerdown', (e) => {
+      c.setPointerCapture(e.pointerId);
+      pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (pointers.size === 2) {
+        const [a, b] = [...pointers.values()];
+        pinch = Math.hypot(a.x - b.x, a.y - b.y);
+        mode = 'pan';
+        return;
+      }
+      mode = full && (e.shiftKey || e.button === 2) ? 'light' : full && (e.button === 1 || e.ctrlKey || e.metaKey) ? 'pan' : 'orbit';
+      if (mode === 'light') this.setDragging(true);
+    });
+    const end = (e: PointerEvent) => {
+      pointers.delete(e.pointerId);
+      if (mode === 'light') this.setDragging(false);
+      if (pointers.size === 0) mode = null;
+    };
+    this.listen(c, 'pointerup', end);
+    this.listen(c, 'pointercancel', end);
+    this.listen(c, 'pointermove', (e) => {
+      const prev = pointers.get(e.pointerId);
+      if (!prev || !mode) return;
+      const dx = e.clientX - prev.x, dy = e.clientY - prev.y;
+      pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      const k = 2 * Math.PI / Math.max(200, c.clientWidth);
+      if (pointers.size === 2) {
+        const [a, b] = [...pointers.values()];
+        const d = Math.hypot(a.x - b.x, a.y - b.y);
+        if (pinch > 0 && d > 0) this.applyCamera(zoom(this.camera, pinch / d));
+        pinch = d;
+        if (full) this.applyCamera(this.panBy(dx / 2, dy / 2));
+      } else if (mode === 'orbit') {
+        this.applyCamera(orbit(this.camera, -dx * k, -dy * k));
+      } else if (mode === 'pan') {
+        this.applyCamera(this.panBy(dx, dy));
+      } else if (mode === 'light') {
+        this.moveLight(-dx * k, -dy * k);
+      }
+    });
+    this.listen(c, 'wheel', (e) => {
+      e.preventDefault();
+      this.applyCamera(zoom(this.camera, Math.exp(Math.sign(e.deltaY) * Math.min(0.5, Math.abs(e.deltaY) / 400))));
+    }, { passive: false });
+    if (full) {
+      this.listen(c, 'keydown', (e) => {
+        if (/^(Key[WASDQE]|Arrow(Up|Down|Left|Right))$/.test(e.code)) {
+          e.preventDefault();
+          this.keys.add(e.code);
+          this.requestRedraw();
+        }
+      });
+      this.listen(c, 'keyup', (e) => this.keys.delete(e.code));
+      this.listen(c, 'blur', () => this.keys.clear());
+    }
+  }
+
+  private panBy(dxPx: number, dyPx: number): Camera {
+    const cam = this.camera;
+    const world = 2 * distance(cam, cam.target) * Math.tan((cam.fovDeg * Math.PI) / 360) / Math.max(1, this.canvas.clientWidth);
+    return pan(cam, -dxPx * world, dyPx * world);
+  }
+
+  private applyKeys(): void {
+    const step = 0.03 * Math.max(0.2, distance(this.camera, this.camera.target));
+    let cam = this.camera;
+    const k = this.keys;
+    const f = (k.has('KeyW') ? 1 : 0) - (k.has('KeyS') ? 1 : 0);
+    const r = (k.has('KeyD') ? 1 : 0) - (k.has('KeyA') ? 1 : 0);
+    const u = (k.has('KeyE') ? 1 : 0) - (k.has('KeyQ') ? 1 : 0);
+    if (f || r || u) cam = fly(cam, f * step, r * step, u * step);
+    const yaw = (k.has('ArrowLeft') ? 1 : 0) - (k.has('ArrowRight') ? 1 : 0);
+    const pitch = (k.has('ArrowUp') ? 1 : 0) - (k.has('ArrowDown') ? 1 : 0);
+    if (yaw || pitch) cam = look(cam, yaw * 0.03, pitch * 0.03);
+    this.applyCamera(cam);
+  }
+
+  private applyCamera(cam: Camera): void {
+    this.setState({ camera: cam.eye, target: cam.target });
+  }
+
+  /** Moves the light on a sphere around the grid centre (the sun's direction likewise). */
+  private moveLight(yaw: number, pitch: number): void {
+    const up = this.upVector();
+    const b = basis(this.camera);
+    const p = this.state.light.xyz;
+    let v = rotate(p, up, yaw);
+    const axis = normalize(cross(up, v).some((x) => x !== 0) ? cross(v, up) : b.right);
+    const pitched = rotate(v, axis, pitch);
+    if (Math.abs(normalize(pitched)[0] * up[0] + normalize(pitched)[1] * up[1] + normalize(pitched)[2] * up[2]) < 0.999) v = pitched;
+    this.setLight({ kind: this.state.light.kind, xyz: v.map((x) => Number(x.toPrecision(6))) as Vec3 });
+  }
+}

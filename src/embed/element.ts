@@ -1,0 +1,88 @@
+// <cloud-view src="..." light="x,y,z" sun="x,y,z" camera="x,y,z" target="x,y,z" controls="none|minimal|full">:
+// one tag for a dashboard. Attributes are live (changing light relights); the element fires
+// the view's events (load, shade, frame, error, ready) and frees GPU and worker when removed.
+import { CloudView, type Controls } from './cloud-view.js';
+import { parseFragment, DEFAULT_STATE, type ViewState } from '../app/state.js';
+import { autoTransfer } from '../app/auto-transfer.js';
+
+export { CloudView };
+
+const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'order', 'slices', 'tf', 'controls', 'jitter'] as const;
+
+/** Reads the element's attributes through the same validation as a URL fragment. */
+function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: string[] } {
+  const pairs: string[] = [];
+  for (const a of ATTRS) {
+    if (a === 'controls') continue;
+    const v = el.getAttribute(a);
+    if (v !== null) pairs.push(`${a}=${encodeURIComponent(v)}`);
+  }
+  return parseFragment(pairs.join('&'), DEFAULT_STATE);
+}
+
+export class CloudViewElement extends HTMLElement {
+  static observedAttributes = [...ATTRS];
+  private canvas: HTMLCanvasElement | null = null;
+  private view: CloudView | null = null;
+
+  get cloudView(): CloudView | null {
+    return this.view;
+  }
+
+  connectedCallback(): void {
+    if (this.view) return;
+    const root = this.shadowRoot ?? this.attachShadow({ mode: 'open' });
+    const style = document.createElement('style');
+    style.textContent = ':host{display:block;position:relative;min-height:120px}canvas{width:100%;height:100%;display:block;outline:none}';
+    this.canvas = document.createElement('canvas');
+    root.replaceChildren(style, this.canvas);
+    const { state, notices } = stateFromAttributes(this);
+    for (const n of notices) console.warn(`<cloud-view>: ${n}`);
+    const controls = (['none', 'minimal', 'full'].includes(this.getAttribute('controls') ?? '') ? this.getAttribute('controls') : 'minimal') as Controls;
+    try {
+      this.view = new CloudView(this.canvas, { state, controls, autoTransfer });
+    } catch (e) {
+      this.dispatchEvent(new CustomEvent('error', { detail: { message: (e as Error).message } }));
+      return;
+    }
+    for (const type of ['load', 'shade', 'frame', 'error', 'ready', 'busy', 'statechange']) {
+      this.view.addEventListener(type, (e) => {
+        this.toggleAttribute('ready', this.view?.ready ?? false);
+        this.dispatchEvent(new CustomEvent(type, { detail: (e as CustomEvent).detail }));
+      });
+    }
+    this.view.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf')).catch(() => undefined);
+  }
+
+  disconnectedCallback(): void {
+    this.view?.dispose();
+    this.view = null;
+    this.removeAttribute('ready');
+  }
+
+  attributeChangedCallback(name: string, old: string | null, value: string | null): void {
+    if (!this.view || old === value || name === 'controls') return;
+    const { state } = stateFromAttributes(this);
+    if (name === 'src') {
+      this.view.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf')).catch(() => undefined);
+      return;
+    }
+    const patch: Partial<ViewState> = {};
+    if (name === 'light' || name === 'sun') patch.light = state.light;
+    else if (name === 'camera') patch.camera = state.camera;
+    else if (name === 'target') patch.target = state.target;
+    else if (name === 'color') patch.color = state.color;
+    else if (name === 'intensity') patch.intensity = state.intensity;
+    else if (name === 'up') patch.up = state.up;
+    else if (name === 'fov') patch.fov = state.fov;
+    else if (name === 'order') patch.order = state.order;
+    else if (name === 'slices') patch.slices = state.slices;
+    else if (name === 'tf') patch.tf = state.tf;
+    else if (name === 'jitter') patch.jitter = state.jitter;
+    this.view.setState(patch);
+  }
+}
+
+if (typeof customElements !== 'undefined' && !customElements.get('cloud-view')) {
+  customElements.define('cloud-view', CloudViewElement);
+}

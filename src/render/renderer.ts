@@ -1,0 +1,114 @@
+// The WebGL2 ray-slicer: one full-screen pass that marches each pixel's ray through the
+// shaded 3D texture, front to back, skipping the empty space around the cloud.
+import { createProgram, type Program } from './gl-util.js';
+import { FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
+import { uploadVolume, type VolumeTexture } from './volume-texture.js';
+import { basis, type Camera, type Vec3 } from './camera.js';
+
+export interface DrawParams {
+  slices: number;
+  /** Texture level: 0 full resolution, 1 half. */
+  lod: 0 | 1;
+  /** Sample offset j in [0, 1); negative for per-pixel jitter (hides slicing artefacts). */
+  jitter: number;
+  lightColor: Vec3;
+  lightIntensity: number;
+  background: Vec3;
+}
+
+/** World-space box of the voxels with density > 0, grown by one voxel (trilinear reach). */
+export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array): { min: Vec3; max: Vec3 } | null {
+  const [nx, ny, nz] = dims;
+  let x0 = nx, y0 = ny, z0 = nz, x1 = -1, y1 = -1, z1 = -1;
+  let idx = 0;
+  for (let k = 0; k < nz; k++) {
+    for (let j = 0; j < ny; j++) {
+      for (let i = 0; i < nx; i++, idx++) {
+        if (rg8[2 * idx] === 0) continue;
+        if (i < x0) x0 = i; if (i > x1) x1 = i;
+        if (j < y0) y0 = j; if (j > y1) y1 = j;
+        if (k < z0) z0 = k; if (k > z1) z1 = k;
+      }
+    }
+  }
+  if (x1 < 0) return null;
+  const h = 2 / Math.max(nx, ny, nz);
+  const lo = (i: number, n: number) => Math.max(-n * h / 2, (i - 0.5) * h - n * h / 2);
+  const hi = (i: number, n: number) => Math.min(n * h / 2, (i + 1.5) * h - n * h / 2);
+  return { min: [lo(x0, nx), lo(y0, ny), lo(z0, nz)], max: [hi(x1, nx), hi(y1, ny), hi(z1, nz)] };
+}
+
+export class VolumeRenderer {
+  private program: Program;
+  private vao: WebGLVertexArrayObject | null;
+  private volume: VolumeTexture | null = null;
+  private box: { min: Vec3; max: Vec3 } | null = null;
+
+  constructor(private gl: WebGL2RenderingContext) {
+    this.program = createProgram(gl, VERTEX_SHADER, FRAGMENT_SHADER);
+    this.vao = gl.createVertexArray();
+  }
+
+  get dims(): [number, number, number] | null {
+    return this.volume ? this.volume.dims : null;
+  }
+
+  get textureBytes(): number {
+    return this.volume ? this.volume.bytes : 0;
+  }
+
+  /** Uploads interleaved RG8 (density, light); the box to skip to is found here once. */
+  setVolume(dims: [number, number, number], rg8: Uint8Array): void {
+    this.volume = uploadVolume(this.gl, this.volume, dims, rg8);
+    this.box = nonEmptyBox(dims, rg8);
+  }
+
+  draw(camera: Camera, params: DrawParams, width: number, height: number): void {
+    const gl = this.gl;
+    gl.viewport(0, 0, width, height);
+    const bg = params.background;
+    if (!this.volume || !this.box) {
+      gl.clearColor(bg[0], bg[1], bg[2], 1);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+      return;
+    }
+    const [nx, ny, nz] = this.volume.dims;
+    const h = 2 / Math.max(nx, ny, nz);
+    const half: Vec3 = [nx * h / 2, ny * h / 2, nz * h / 2];
+    const diagonal = 2 * Math.hypot(half[0], half[1], half[2]);
+    const b = basis(camera);
+    const p = this.program;
+    gl.useProgram(p.program);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_3D, this.volume.texture);
+    gl.uniform1i(p.uniform('uVolume'), 0);
+    gl.uniform3fv(p.uniform('uEye'), camera.eye);
+    gl.uniform3fv(p.uniform('uForward'), b.forward);
+    gl.uniform3fv(p.uniform('uRight'), b.right);
+    gl.uniform3fv(p.uniform('uUp'), b.up);
+    gl.uniform1f(p.uniform('uTanHalf'), Math.tan((camera.fovDeg * Math.PI) / 360));
+    gl.uniform2f(p.uniform('uViewport'), width, height);
+    gl.uniform3fv(p.uniform('uBoxHalf'), half);
+    gl.uniform3fv(p.uniform('uSkipMin'), this.box.min);
+    gl.uniform3fv(p.uniform('uSkipMax'), this.box.max);
+    gl.uniform1f(p.uniform('uStep'), diagonal / Math.max(1, params.slices));
+    gl.uniform1f(p.uniform('uVoxel'), h);
+    gl.uniform1f(p.uniform('uJitter'), params.jitter);
+    gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, this.volume.levels - 1));
+    gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
+    gl.uniform3fv(p.uniform('uBackground'), bg);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.DEPTH_TEST);
+    gl.bindVertexArray(this.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+  }
+
+  dispose(): void {
+    const gl = this.gl;
+    if (this.volume) gl.deleteTexture(this.volume.texture);
+    gl.deleteProgram(this.program.program);
+    gl.deleteVertexArray(this.vao);
+    this.volume = null;
+  }
+}

@@ -1,0 +1,46 @@
+// How many slices (ray samples across the box diagonal) to draw, and which texture level.
+
+export type SlicePolicy = 'thesis' | 'auto' | 'manual';
+export const SLICE_POLICIES: readonly SlicePolicy[] = ['thesis', 'auto', 'manual'];
+
+/** The thesis rule (section 5.1): multiples of 10, from 200 close up to 20 far away, by the
+ * camera's distance to the cloud centre (here 200 at distance 2, 20 from distance 20 on). */
+export function thesisSlices(distance: number): number {
+  const n = 10 * Math.round(40 / Math.max(distance, 1e-6));
+  return Math.min(200, Math.max(20, n));
+}
+
+/** World size of one pixel at a distance, for a horizontal field of view. */
+export function pixelFootprint(distance: number, fovDeg: number, widthPx: number): number {
+  return (2 * distance * Math.tan((fovDeg * Math.PI) / 360)) / Math.max(1, widthPx);
+}
+
+/** From the voxels a ray crosses on screen: one sample per voxel, or per pixel footprint when
+ * a voxel covers less than a pixel, across the box diagonal; 20..400. */
+export function autoSlices(dims: readonly number[], distance: number, fovDeg: number, widthPx: number): number {
+  const h = 2 / Math.max(...dims);
+  const diagonal = h * Math.hypot(dims[0], dims[1], dims[2]);
+  const step = Math.max(h, pixelFootprint(distance, fovDeg, widthPx));
+  return Math.min(400, Math.max(20, Math.ceil(diagonal / step)));
+}
+
+export interface SliceChoice { slices: number; lod: 0 | 1 }
+
+/** The slice count and texture level for a view. Level 1 (half resolution) when the thesis
+ * rule is down to 50 slices or fewer, or (auto) when a voxel covers under half a pixel. */
+export function chooseSlices(policy: SlicePolicy, manual: number, dims: readonly number[], distance: number,
+  fovDeg: number, widthPx: number, lodAllowed: boolean): SliceChoice {
+  let slices: number;
+  let far: boolean;
+  if (policy === 'thesis') {
+    slices = thesisSlices(distance);
+    far = slices <= 50;
+  } else if (policy === 'auto') {
+    slices = autoSlices(dims, distance, fovDeg, widthPx);
+    far = 2 / Math.max(...dims) < 0.5 * pixelFootprint(distance, fovDeg, widthPx);
+  } else {
+    slices = Math.min(4000, Math.max(1, Math.round(manual)));
+    far = false;
+  }
+  return { slices, lod: lodAllowed && far && Math.min(...dims) >= 2 ? 1 : 0 };
+}

@@ -1,0 +1,516 @@
+/* Native unit tests of the CPU reference renderer (cv_render): analytic cases (empty,
+ * uniform column, opacity correction across slice counts, early termination), image
+ * orientation and symmetry, every view error, and an independent brute-force renderer
+ * (whole box, product-form trilinear weights, no skipping) on irregular scenes.
+ * Prints "render: N passed, N failed" and exits non-zero on any failure.
+ *
+ * Timing mode (not part of the test run):
+ *   test_render --time DENSITY.raw NX NY NZ  (float32 little-endian, x fastest)
+ * shades with the thesis model (point light 0,50,0, radix order) and renders 512x512 at 100
+ * slices from eye 0,-4,1; prints the median of 5 runs in milliseconds. */
+#define _DEFAULT_SOURCE /* M_PI, clock_gettime */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "cloudview.h"
+
+static int passed = 0, failed = 0;
+#define CHECK(cond, ...)                                                      \
+    do {                                                                      \
+        if (cond) passed++;                                                   \
+        else { failed++; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } \
+    } while (0)
+
+typedef struct {
+    int nx, ny, nz;
+    uint32_t n;
+    float *rho, *light;
+} vol;
+
+static vol vol_new(int nx, int ny, int nz) {
+    vol v = {nx, ny, nz, cv_voxel_count(nx, ny, nz), 0, 0};
+    v.rho = calloc(v.n, 4);
+    v.light = calloc(v.n, 4);
+    return v;
+}
+
+static void vol_fill(vol *v, float rho, float l) {
+    for (uint32_t q = 0; q < v->n; q++) { v->rho[q] = rho; v->light[q] = l; }
+}
+
+static void vol_free(vol *v) { free(v->rho); free(v->light); }
+
+static uint32_t rng_state = 2463534242u;
+static double rnd(void) {
+    rng_state ^= rng_state << 13; rng_state ^= rng_state >> 17; rng_state ^= rng_state << 5;
+    return rng_state / 4294967296.0;
+}
+
+/* A view with the documented defaults, looking from eye at target. */
+static void view_default(double *view, double ex, double ey, double ez, double tx, double ty, double tz) {
+    const double d[CV_VIEW_DOUBLES] = {ex, ey, ez, tx, ty, tz, 0, 0, 1, 50, 100, 0.5, 1, 1, 1, 1, 0, 0, 0};
+    memcpy(view, d, sizeof d);
+}
+
+static int render(const vol *v, const double *view, int w, int h, float *rgb) {
+    return cv_render(v->rho, v->light, v->nx, v->ny, v->nz, view, w, h, rgb);
+}
+
+/* Number of t_m = (m + j) ds, m >= 0, inside [t0, t1]. */
+static int count_samples(double t0, double t1, double ds, double j) {
+    int k = 0;
+    for (int m = 0; (m + j) * ds <= t1; m++) {
+        if ((m + j) * ds >= t0) k++;
+    }
+    return k;
+}
+
+static void test_empty(void) {
+    vol v = vol_new(9, 7, 5);
+    double view[CV_VIEW_DOUBLES];
+    view_default(view, 2.5, -3, 1.2, 0.1, 0, 0);
+    view[16] = 0.2; view[17] = 0.4; view[18] = 0.6;
+    for (uint32_t q = 0; q < v.n; q++) v.light[q] = 1.0f;
+    int W = 21, H = 13;
+    float *rgb = malloc(sizeof(float) * 3 * W * H);
+    int err = render(&v, view, W, H, rgb);
+    CHECK(err == CV_OK, "empty: render returns %d", err);
+    int ok = 1;
+    for (int p = 0; p < W * H; p++) {
+        ok &= rgb[3 * p] == (float)0.2 && rgb[3 * p + 1] == (float)0.4 && rgb[3 * p + 2] == (float)0.6;
+    }
+    CHECK(ok, "empty volume: every pixel is the background exactly");
+    /* Camera inside the (empty) box too. */
+    view_default(view, 0.1, 0.2, 0.3, 1, 1, 1);
+    view[16] = 0.25;
+    err = render(&v, view, W, H, rgb);
+    ok = err == CV_OK;
+    for (int p = 0; p < W * H; p++) ok &= rgb[3 * p] == 0.25f && rgb[3 * p + 1] == 0.0f && rgb[3 * p + 2] == 0.0f;
+    CHECK(ok, "empty volume, camera inside: background");
+    free(rgb);
+    vol_free(&v);
+}
+
+/* Uniform cube viewed head-on along -x through the centre pixel: the ray enters at t0 = 4 and
+ * leaves at t1 = 6; transmittance = (1 - alpha)^k for the k samples inside. */
+static void test_uniform(void) {
+    const int n = 8;
+    const double h = 2.0 / n, diag = 2.0 * sqrt(3.0);
+    const float rho = 0.2f, l = 0.7f;
+    vol v = vol_new(n, n, n);
+    vol_fill(&v, rho, l);
+    const int W = 5, H = 7; /* odd: the centre pixel's ray is exactly -x */
+    float rgb[3 * 5 * 7];
+    const double slices[] = {1, 3, 10, 37, 100, 256, 1000, 4000};
+    const double jitters[] = {0.5, 0.0, 0.25, 0.999};
+    int ok_T = 1, ok_exact = 1, ok_col = 1;
+    double worst = 0.0;
+    for (size_t s = 0; s < sizeof slices / sizeof slices[0]; s++) {
+        for (size_t jj = 0; jj < sizeof jitters / sizeof jitters[0]; jj++) {
+            double view[CV_VIEW_DOUBLES];
+            view_default(view, 5, 0, 0, 0, 0, 0);
+            view[10] = slices[s];
+            view[11] = jitters[jj];
+            /* Pixel = T with colour 0 and background 1. */
+            view[12] = view[13] = view[14] = 0;
+            view[16] = view[17] = view[18] = 1;
+            int err = render(&v, view, W, H, rgb);
+            const double ds = diag / slices[s];
+            const int k = count_samples(4.0, 6.0, ds, jitters[jj]);
+            const double alpha = 1.0 - pow(1.0 - (double)rho, ds / h);
+            const double T = pow(1.0 - alpha, k);
+            const double analytic = pow(1.0 - (double)rho, k * ds / h); /* opacity correction */
+            const float *c = rgb + 3 * (3 * W + 2);
+            double e = fabs(c[0] - T);
+            if (e > worst) worst = e;
+            ok_T &= err == CV_OK && e < 1e-6 && c[0] == c[1] && c[1] == c[2];
+            ok_exact &= fabs(c[0] - analytic) < 1e-6;
+            /* Colour: l * (1 - T) * colour * intensity, background 0. */
+            view[12] = 1; view[13] = 0.5; view[14] = 0.25; view[15] = 2;
+            view[16] = view[17] = view[18] = 0;
+            err = render(&v, view, W, H, rgb);
+            const double want[3] = {l * (1 - T) * 2, l * (1 - T) * 1, l * (1 - T) * 0.5};
+            for (int q = 0; q < 3; q++) ok_col &= err == CV_OK && fabs(c[q] - want[q]) < 2e-6;
+        }
+    }
+    CHECK(ok_T, "uniform column: centre pixel T = (1 - alpha)^k (worst %g)", worst);
+    CHECK(ok_exact, "uniform column: T = (1 - rho)^(k ds / h) for every slice count and jitter");
+    CHECK(ok_col, "uniform column: colour = l (1 - T) colour intensity");
+
+    /* Slice counts: the per-path opacity agrees with the analytic path length. */
+    double T100, T400;
+    {
+        double view[CV_VIEW_DOUBLES];
+        view_default(view, 5, 0, 0, 0, 0, 0);
+        view[12] = view[13] = view[14] = 0;
+        view[16] = view[17] = view[18] = 1;
+        view[10] = 100;
+        render(&v, view, W, H, rgb);
+        T100 = rgb[3 * (3 * W + 2)];
+        view[10] = 400;
+        render(&v, view, W, H, rgb);
+        T400 = rgb[3 * (3 * W + 2)];
+    }
+    /* Both are (1 - rho)^(k ds / h) with k ds within one step of the true path 2. */
+    double path = pow(1.0 - rho, 2.0 / h);
+    CHECK(fabs(T100 - path) < 0.05 * path && fabs(T400 - path) < 0.02 * path,
+          "opacity correction: T at 100 / 400 slices %g / %g, path %g", T100, T400, path);
+    vol_free(&v);
+}
+
+static void test_termination(void) {
+    const int n = 8;
+    const double h = 2.0 / n, diag = 2.0 * sqrt(3.0);
+    vol v = vol_new(n, n, n);
+    vol_fill(&v, 0.9f, 0.6f);
+    const int W = 5, H = 5;
+    float rgb[3 * 25];
+    double view[CV_VIEW_DOUBLES];
+    view_default(view, 5, 0, 0, 0, 0, 0);
+    view[12] = view[13] = view[14] = 0;
+    view[16] = view[17] = view[18] = 1;
+    int err = render(&v, view, W, H, rgb);
+    const double ds = diag / 100, alpha = 1.0 - pow(1.0 - (double)0.9f, ds / h);
+    double A = 0;
+    int k = 0, total = count_samples(4, 6, ds, 0.5);
+    while (A < 0.995 && k < total) { A += (1 - A) * alpha; k++; }
+    float T = rgb[3 * (2 * W + 2)];
+    CHECK(err == CV_OK && k < total, "termination: stops after %d of %d samples", k, total);
+    CHECK(fabs(T - (1 - A)) < 1e-7 && T > 0.0f && T <= 0.005f,
+          "termination: T = %g, want %g (without stopping %g)", T, 1 - A, pow(1 - alpha, total));
+    /* Opaque: the first sample is the pixel. */
+    vol_fill(&v, 1.0f, 0.6f);
+    view[12] = 1; view[13] = 0.5; view[14] = 0;
+    view[16] = 0.3; view[17] = 0.3; view[18] = 0.3;
+    err = render(&v, view, W, H, rgb);
+    const float *c = rgb + 3 * (2 * W + 2);
+    CHECK(err == CV_OK && c[0] == 0.6f && c[1] == 0.3f && c[2] == 0.0f,
+          "opaque: pixel = l * colour (%g %g %g)", c[0], c[1], c[2]);
+    vol_free(&v);
+}
+
+static void test_errors(void) {
+    vol v = vol_new(4, 4, 4);
+    vol_fill(&v, 0.5f, 0.5f);
+    float rgb[3 * 16];
+    double view[CV_VIEW_DOUBLES];
+    view_default(view, 3, 2, 1, 0, 0, 0);
+    CHECK(render(&v, view, 4, 4, rgb) == CV_OK, "valid view renders");
+    CHECK(cv_render(NULL, v.light, 4, 4, 4, view, 4, 4, rgb) == CV_ERR_NULL, "NULL density");
+    CHECK(cv_render(v.rho, NULL, 4, 4, 4, view, 4, 4, rgb) == CV_ERR_NULL, "NULL light");
+    CHECK(cv_render(v.rho, v.light, 4, 4, 4, NULL, 4, 4, rgb) == CV_ERR_NULL, "NULL view");
+    CHECK(cv_render(v.rho, v.light, 4, 4, 4, view, 4, 4, NULL) == CV_ERR_NULL, "NULL output");
+    CHECK(cv_render(v.rho, v.light, 0, 4, 4, view, 4, 4, rgb) == CV_ERR_DIMS, "nx = 0");
+    CHECK(cv_render(v.rho, v.light, 4, -1, 4, view, 4, 4, rgb) == CV_ERR_DIMS, "ny < 0");
+    CHECK(cv_render(v.rho, v.light, 65536, 65536, 2, view, 4, 4, rgb) == CV_ERR_DIMS, "> 2^32 voxels");
+    CHECK(render(&v, view, 0, 4, rgb) == CV_ERR_IMAGE, "width 0");
+    CHECK(render(&v, view, 4, -3, rgb) == CV_ERR_IMAGE, "height < 0");
+    CHECK(render(&v, view, 1 << 13, (1 << 13) + 1, rgb) == CV_ERR_IMAGE, "width * height > 2^26");
+    CHECK(render(&v, view, 100000, 100000, rgb) == CV_ERR_IMAGE, "100000 x 100000");
+
+    int nan_ok = 1, inf_ok = 1;
+    for (int i = 0; i < CV_VIEW_DOUBLES; i++) {
+        double bad[CV_VIEW_DOUBLES];
+        memcpy(bad, view, sizeof bad);
+        bad[i] = NAN;
+        nan_ok &= render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW;
+        bad[i] = -INFINITY;
+        inf_ok &= render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW;
+    }
+    CHECK(nan_ok, "NaN in any view slot -> CV_ERR_VIEW");
+    CHECK(inf_ok, "-Inf in any view slot -> CV_ERR_VIEW");
+
+    struct { int slot; double value; int want; const char *what; } cases[] = {
+        {9, 0, CV_ERR_VIEW, "fov 0"}, {9, 180, CV_ERR_VIEW, "fov 180"}, {9, -10, CV_ERR_VIEW, "fov < 0"},
+        {9, 179.5, CV_OK, "fov 179.5"}, {9, 0.01, CV_OK, "fov 0.01"},
+        {10, 0, CV_ERR_VIEW, "slices 0"}, {10, 4001, CV_ERR_VIEW, "slices 4001"}, {10, 2.5, CV_ERR_VIEW, "slices 2.5"},
+        {10, -1, CV_ERR_VIEW, "slices -1"}, {10, 1, CV_OK, "slices 1"}, {10, 4000, CV_OK, "slices 4000"},
+        {11, -0.01, CV_ERR_VIEW, "jitter < 0"}, {11, 1, CV_ERR_VIEW, "jitter 1"}, {11, 0, CV_OK, "jitter 0"},
+        {11, 0.9999, CV_OK, "jitter 0.9999"},
+        {12, -0.1, CV_ERR_VIEW, "colour r < 0"}, {14, -1, CV_ERR_VIEW, "colour b < 0"},
+        {15, -1, CV_ERR_VIEW, "intensity < 0"}, {15, 0, CV_OK, "intensity 0"},
+        {16, -0.5, CV_ERR_VIEW, "background r < 0"}, {18, -1e-9, CV_ERR_VIEW, "background b < 0"},
+        {0, 2e9, CV_ERR_VIEW, "eye beyond 1e9"}, {5, -2e9, CV_ERR_VIEW, "target beyond 1e9"},
+        {0, 1e8, CV_OK, "eye at 1e8"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        double bad[CV_VIEW_DOUBLES];
+        memcpy(bad, view, sizeof bad);
+        bad[cases[c].slot] = cases[c].value;
+        int err = render(&v, bad, 4, 4, rgb);
+        CHECK(err == cases[c].want, "%s: got %d, want %d", cases[c].what, err, cases[c].want);
+    }
+    double bad[CV_VIEW_DOUBLES];
+    view_default(bad, 1, 2, 3, 1, 2, 3);
+    CHECK(render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW, "eye == target");
+    view_default(bad, 3, 2, 1, 0, 0, 0);
+    bad[6] = bad[7] = bad[8] = 0;
+    CHECK(render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW, "up = 0");
+    view_default(bad, 0, 0, 5, 0, 0, 0);
+    CHECK(render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW, "up parallel to the view (looking down)");
+    view_default(bad, 0, 0, -5, 0, 0, 0);
+    bad[8] = -3;
+    CHECK(render(&v, bad, 4, 4, rgb) == CV_ERR_VIEW, "up antiparallel to the view");
+    view_default(bad, 0, 0, 5, 0, 0, 0);
+    bad[6] = 1e-3;
+    CHECK(render(&v, bad, 4, 4, rgb) == CV_OK, "up 1e-3 off the view axis is fine");
+    /* Nothing written on error. */
+    for (int i = 0; i < 48; i++) rgb[i] = -7.0f;
+    bad[10] = 0;
+    render(&v, bad, 4, 4, rgb);
+    int untouched = 1;
+    for (int i = 0; i < 48; i++) untouched &= rgb[i] == -7.0f;
+    CHECK(untouched, "output untouched on error");
+    vol_free(&v);
+}
+
+/* Density in the +z half (+x half) only; camera at -y looking at the origin, up +z. */
+static void test_orientation(void) {
+    const int n = 16, W = 32, H = 32;
+    float *rgb = malloc(sizeof(float) * 3 * W * H);
+    for (int axis = 0; axis < 2; axis++) {
+        vol v = vol_new(n, n, n);
+        for (int k = 0; k < n; k++)
+            for (int j = 0; j < n; j++)
+                for (int i = 0; i < n; i++) {
+                    uint32_t q = (uint32_t)(i + n * (j + n * k));
+                    int in = axis == 0 ? k >= n / 2 : i >= n / 2;
+                    v.rho[q] = in ? 0.3f : 0.0f;
+                    v.light[q] = 1.0f;
+                }
+        double view[CV_VIEW_DOUBLES];
+        view_default(view, 0, -5, 0, 0, 0, 0);
+        view[16] = 0.1; view[17] = 0.2; view[18] = 0.3;
+        int err = render(&v, view, W, H, rgb);
+        int cloud = 1, background = 1;
+        /* rows / columns 9..13 hit the box (fov 50 from distance 5), their mirrors 18..22 */
+        for (int a = 9; a < 14; a++) {
+            for (int b = 10; b < 22; b++) {
+                /* axis 0: rows a (top) vs H-1-a (bottom); axis 1: columns W-1-a (right) vs a (left) */
+                int pin = axis == 0 ? a * W + b : b * W + (W - 1 - a);
+                int pout = axis == 0 ? (H - 1 - a) * W + b : b * W + a;
+                cloud &= rgb[3 * pin] > 0.1f + 0.05f;
+                background &= rgb[3 * pout] == 0.1f && rgb[3 * pout + 1] == 0.2f && rgb[3 * pout + 2] == 0.3f;
+            }
+        }
+        const char *what = axis == 0 ? "top rows see the +z cloud" : "right columns see the +x cloud";
+        CHECK(err == CV_OK && cloud, "orientation: %s", what);
+        CHECK(background, "orientation: the %s are background only", axis == 0 ? "bottom rows" : "left columns");
+        vol_free(&v);
+    }
+    free(rgb);
+}
+
+/* A ball with light varying along z, symmetric in y; the camera on the +x side. */
+static void test_symmetry(void) {
+    const int n = 20;
+    vol v = vol_new(n, n, n);
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                double x = i + 0.5 - n / 2.0, y = j + 0.5 - n / 2.0, z = k + 0.5 - n / 2.0;
+                double r = sqrt(x * x + y * y + z * z) / (n / 2.0);
+                uint32_t q = (uint32_t)(i + n * (j + n * k));
+                v.rho[q] = r < 0.8 ? (float)(0.6 * (1 - r / 0.8) + 0.05 * (x > 0)) : 0.0f;
+                v.light[q] = (float)(0.5 + 0.4 * z / n - 0.1 * x / n);
+            }
+    const int sizes[][2] = {{31, 17}, {32, 18}};
+    for (int s = 0; s < 2; s++) {
+        int W = sizes[s][0], H = sizes[s][1];
+        float *rgb = malloc(sizeof(float) * 3 * W * H);
+        double view[CV_VIEW_DOUBLES];
+        view_default(view, 4, 0, 0.7, 0, 0, 0.1);
+        view[16] = 0.05;
+        int err = render(&v, view, W, H, rgb);
+        double worst = 0, contrast = 0;
+        for (int py = 0; py < H; py++)
+            for (int px = 0; px < W; px++)
+                for (int c = 0; c < 3; c++) {
+                    double a = rgb[3 * (py * W + px) + c], b = rgb[3 * (py * W + (W - 1 - px)) + c];
+                    worst = fmax(worst, fabs(a - b));
+                    contrast = fmax(contrast, fabs(a - rgb[c]));
+                }
+        CHECK(err == CV_OK && worst < 1e-5 && contrast > 0.1,
+              "symmetric scene, %dx%d: left-right difference %g (contrast %g)", W, H, worst, contrast);
+        free(rgb);
+    }
+    vol_free(&v);
+}
+
+/* --- independent reference: the whole box, every sample, product-form weights ----------- */
+static double clamp01(float v) { return v > 0.0f ? (v < 1.0f ? v : 1.0) : 0.0; }
+
+static double ref_sample(const vol *v, const float *f, const double tc[3]) {
+    const int n[3] = {v->nx, v->ny, v->nz};
+    int lo[3], hi[3];
+    double w[3];
+    for (int a = 0; a < 3; a++) {
+        double u = tc[a] * n[a] - 0.5, fl = floor(u);
+        w[a] = u - fl;
+        lo[a] = (int)fl; hi[a] = lo[a] + 1;
+        if (lo[a] < 0) lo[a] = 0;
+        if (lo[a] > n[a] - 1) lo[a] = n[a] - 1;
+        if (hi[a] < 0) hi[a] = 0;
+        if (hi[a] > n[a] - 1) hi[a] = n[a] - 1;
+    }
+    double s = 0;
+    for (int c = 0; c < 8; c++) {
+        int i = c & 1 ? hi[0] : lo[0], j = c & 2 ? hi[1] : lo[1], k = c & 4 ? hi[2] : lo[2];
+        double wt = (c & 1 ? w[0] : 1 - w[0]) * (c & 2 ? w[1] : 1 - w[1]) * (c & 4 ? w[2] : 1 - w[2]);
+        s += wt * clamp01(f[i + v->nx * (j + v->ny * k)]);
+    }
+    return s;
+}
+
+static void ref_render(const vol *v, const double *view, int W, int H, float *out) {
+    int nmax = v->nx > v->ny ? v->nx : v->ny;
+    if (v->nz > nmax) nmax = v->nz;
+    double h = 2.0 / nmax, e[3] = {v->nx * h / 2, v->ny * h / 2, v->nz * h / 2};
+    double diag = 2 * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), ds = diag / view[10], j = view[11];
+    double F[3] = {view[3] - view[0], view[4] - view[1], view[5] - view[2]};
+    double fl = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
+    for (int a = 0; a < 3; a++) F[a] /= fl;
+    const double *U = view + 6;
+    double R[3] = {F[1] * U[2] - F[2] * U[1], F[2] * U[0] - F[0] * U[2], F[0] * U[1] - F[1] * U[0]};
+    double rl = sqrt(R[0] * R[0] + R[1] * R[1] + R[2] * R[2]);
+    for (int a = 0; a < 3; a++) R[a] /= rl;
+    double V[3] = {R[1] * F[2] - R[2] * F[1], R[2] * F[0] - R[0] * F[2], R[0] * F[1] - R[1] * F[0]};
+    double th = tan(view[9] * M_PI / 360.0);
+    for (int py = 0; py < H; py++)
+        for (int px = 0; px < W; px++) {
+            double sx = (2 * (px + 0.5) / W - 1) * th, sy = (1 - 2 * (py + 0.5) / H) * th * H / W;
+            double D[3], dl = 0;
+            for (int a = 0; a < 3; a++) { D[a] = F[a] + sx * R[a] + sy * V[a]; dl += D[a] * D[a]; }
+            dl = sqrt(dl);
+            double t0 = 0, t1 = 1e300;
+            int hit = 1;
+            for (int a = 0; a < 3; a++) {
+                D[a] /= dl;
+                if (D[a] == 0) { if (fabs(view[a]) > e[a]) hit = 0; continue; }
+                double ta = (-e[a] - view[a]) / D[a], tb = (e[a] - view[a]) / D[a];
+                t0 = fmax(t0, fmin(ta, tb));
+                t1 = fmin(t1, fmax(ta, tb));
+            }
+            double A = 0, C[3] = {0, 0, 0};
+            for (int m = 0; hit && t0 <= t1 && (m + j) * ds <= t1 && A < 0.995; m++) {
+                double t = (m + j) * ds;
+                if (t < t0) continue;
+                double tc[3];
+                for (int a = 0; a < 3; a++) tc[a] = (view[a] + t * D[a] + e[a]) / (2 * e[a]);
+                double rho = ref_sample(v, v->rho, tc), l = ref_sample(v, v->light, tc);
+                double alpha = rho >= 1 ? 1 : 1 - pow(1 - rho, ds / h);
+                for (int c = 0; c < 3; c++) C[c] += (1 - A) * alpha * l * view[12 + c] * view[15];
+                A += (1 - A) * alpha;
+            }
+            for (int c = 0; c < 3; c++) out[3 * (py * W + px) + c] = (float)(C[c] + (1 - A) * view[16 + c]);
+        }
+}
+
+static void test_reference(void) {
+    const int dims[][3] = {{20, 14, 9}, {16, 16, 16}, {1, 1, 1}, {3, 40, 2}};
+    for (size_t d = 0; d < sizeof dims / sizeof dims[0]; d++) {
+        vol v = vol_new(dims[d][0], dims[d][1], dims[d][2]);
+        for (int variant = 0; variant < 2; variant++) {
+            /* variant 0: random blobs everywhere, with out-of-range and NaN values;
+             * variant 1: one small blob in a corner (the skipped sub-box matters). */
+            for (uint32_t q = 0; q < v.n; q++) {
+                int i = q % v.nx, j = (q / v.nx) % v.ny, k = q / (v.nx * v.ny);
+                double x = (i + 0.5) / v.nx, y = (j + 0.5) / v.ny, z = (k + 0.5) / v.nz;
+                double r = variant == 0 ? fabs(sin(7 * x) * cos(5 * y + 1) * sin(3 * z + 2))
+                                        : (x > 0.6 && y < 0.45 && z > 0.5 ? 0.7 : 0.0);
+                v.rho[q] = (float)(variant == 0 ? (r > 0.2 ? r : 0) : r * rnd());
+                v.light[q] = (float)(1.3 * rnd() - 0.1);
+            }
+            if (variant == 0 && v.n > 10) {
+                v.rho[3] = NAN; v.rho[7] = 1.5f; v.light[5] = NAN; v.rho[v.n / 2] = 1.0f;
+            }
+            if (variant == 0 && v.n == 1) v.rho[0] = 0.6f;
+            const double cams[][6] = {{3, -2.5, 1.5, 0, 0, 0}, {-0.2, 0.1, 0.15, 1, 0.3, -0.2},
+                                      {0.4, 4, -0.3, 0.2, 0, 0.1}, {0, 0, 6, 0.01, 0.02, 0}};
+            for (size_t c = 0; c < sizeof cams / sizeof cams[0]; c++) {
+                double view[CV_VIEW_DOUBLES];
+                view_default(view, cams[c][0], cams[c][1], cams[c][2], cams[c][3], cams[c][4], cams[c][5]);
+                if (c == 3) { view[6] = 0; view[7] = 1; view[8] = 0; }
+                view[9] = 30 + 20 * c;
+                view[10] = c == 1 ? 37 : 100 + 50 * c;
+                view[11] = 0.25 * c;
+                view[12] = 1; view[13] = 0.8; view[14] = 0.6; view[15] = 1.5;
+                view[16] = 0.1; view[17] = 0.2; view[18] = 0.4;
+                const int W = 23, H = 17;
+                float a[3 * 23 * 17], b[3 * 23 * 17];
+                int err = render(&v, view, W, H, a);
+                ref_render(&v, view, W, H, b);
+                double worst = 0;
+                int lit = 0;
+                for (int p = 0; p < 3 * W * H; p++) {
+                    worst = fmax(worst, fabs((double)a[p] - b[p]));
+                    if (p % 3 == 2 && fabs(a[p] - 0.4f) > 1e-3) lit++;
+                }
+                CHECK(err == CV_OK && worst < 1e-5 && (variant == 1 || lit > 0),
+                      "matches the brute-force reference: dims %d %d %d variant %d camera %zu: max diff %g, %d cloud pixels",
+                      v.nx, v.ny, v.nz, variant, c, worst, lit);
+            }
+        }
+        vol_free(&v);
+    }
+}
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static int time_file(const char *path, int nx, int ny, int nz) {
+    vol v = vol_new(nx, ny, nz);
+    FILE *f = fopen(path, "rb");
+    if (!f || fread(v.rho, 4, v.n, f) != v.n) { fprintf(stderr, "cannot read %u floats from %s\n", v.n, path); return 1; }
+    fclose(f);
+    cv_sanitize(v.rho, v.n, NULL, NULL);
+    float *T = malloc(4 * (size_t)v.n);
+    size_t wb = cv_thesis_work_bytes(nx, ny, nz);
+    void *work = malloc(wb);
+    if (cv_shade_thesis(v.rho, nx, ny, nz, CV_LIGHT_POINT, 0, 50, 0, CV_ORDER_RADIX, T, v.light, work, wb)) return 1;
+    for (uint32_t q = 0; q < v.n; q++) {
+        /* as the CLI does: light = clamp(I), both quantised to 8 bits */
+        double l = v.light[q] < 0 ? 0 : v.light[q] > 1 ? 1 : v.light[q];
+        v.light[q] = (float)(round(l * 255) / 255);
+        v.rho[q] = (float)(round(v.rho[q] * 255.0) / 255);
+    }
+    const int W = 512, H = 512;
+    float *rgb = malloc(sizeof(float) * 3 * W * H);
+    double view[CV_VIEW_DOUBLES], ms[5];
+    view_default(view, 0, -4, 1, 0, 0, 0);
+    for (int r = 0; r < 5; r++) {
+        double t = now_ms();
+        if (render(&v, view, W, H, rgb)) return 1;
+        ms[r] = now_ms() - t;
+    }
+    qsort(ms, 5, sizeof ms[0], cmp_double);
+    printf("{\"dims\":[%d,%d,%d],\"size\":[%d,%d],\"slices\":100,\"renderMs\":%.2f}\n", nx, ny, nz, W, H, ms[2]);
+    free(rgb); free(T); free(work);
+    vol_free(&v);
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    if (argc == 6 && strcmp(argv[1], "--time") == 0) {
+        return time_file(argv[2], atoi(argv[3]), atoi(argv[4]), atoi(argv[5]));
+    }
+    test_empty();
+    test_uniform();
+    test_termination();
+    test_errors();
+    test_orientation();
+    test_symmetry();
+    test_reference();
+    printf("render: %d passed, %d failed\n", passed, failed);
+    return failed ? 1 : 0;
+}

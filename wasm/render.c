@@ -1,0 +1,253 @@
+/* The CPU reference renderer: ray marching with front-to-back compositing (see cloudview.h,
+ * "CPU reference renderer", for the full definition). The WebGL2 fragment shader in
+ * src/render/ does the same math in float; this is the double-precision reference.
+ *
+ * Per pixel: a ray from the eye, samples at fixed distances t_m = (m + jitter) ds, each one
+ * trilinear in density and light (clamp-to-edge), opacity corrected from the per-voxel-length
+ * value to the step: alpha = 1 - (1 - rho)^(ds / h). Only the sub-box of voxels with rho > 0
+ * (grown by one voxel, which is more than the half-voxel reach of the trilinear filter) is
+ * marched: the samples sit at fixed t_m, so this skips exactly the samples with rho = 0.
+ */
+#include <math.h>
+#include "internal.h"
+
+#define CV_RENDER_STOP 0.995      /* early ray termination: accumulated opacity */
+#define CV_RENDER_MAX_COORD 1e9   /* |eye|, |target| bound: keeps t_m / ds far below 2^53 */
+#define CV_RENDER_MIN_SIN 1e-6    /* |F x up| / |up| below this: up is parallel to the view */
+#define CV_DEG_TO_RAD 0.017453292519943295769
+
+typedef struct { double x, y, z; } vec3;
+
+static inline vec3 v3(double x, double y, double z) { vec3 v = {x, y, z}; return v; }
+static inline vec3 v3_sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
+static inline double v3_dot(vec3 a, vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static inline vec3 v3_cross(vec3 a, vec3 b) {
+    return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+static inline vec3 v3_scale(vec3 a, double s) { return v3(a.x * s, a.y * s, a.z * s); }
+
+/* Unit vector along v, or 0 when v is zero or not finite. Rescales by the largest component
+ * first, so tiny and huge vectors normalise without underflow or overflow. */
+static int v3_normalize(vec3 v, vec3 *out) {
+    double m = fmax(fabs(v.x), fmax(fabs(v.y), fabs(v.z)));
+    *out = v3(0.0, 0.0, 0.0);
+    if (!(m > 0.0) || !isfinite(m)) return 0;
+    v = v3_scale(v, 1.0 / m);
+    *out = v3_scale(v, 1.0 / sqrt(v3_dot(v, v)));
+    return 1;
+}
+
+typedef struct {
+    const float *rho, *light;
+    int32_t nx, ny, nz;
+    uint32_t nxy;
+    vec3 e;        /* half extents of the box */
+    vec3 inv2e;    /* 1 / (2 e): world -> texture coordinates */
+    double lo[3], hi[3]; /* the marched sub-box (within the box) */
+    int empty;     /* no voxel has rho > 0 */
+} volume;
+
+typedef struct {
+    vec3 eye, f, r, v;
+    double tan_half, aspect; /* tan(fov / 2) and H / W */
+    double ds, jitter, exponent; /* step, sample offset, ds / h */
+    int32_t max_samples;     /* per ray: more than the box can hold (a guard, never reached) */
+    double col[3], bg[3];    /* colour * intensity, background */
+} camera;
+
+/* Index bounds of the voxels with clamp(rho) > 0, grown by one voxel and clipped to the grid,
+ * as a world-space box. */
+static void find_sub_box(volume *vol, double h) {
+    int32_t lo[3] = {vol->nx, vol->ny, vol->nz}, hi[3] = {-1, -1, -1};
+    uint32_t idx = 0;
+    for (int32_t k = 0; k < vol->nz; k++) {
+        for (int32_t j = 0; j < vol->ny; j++, idx += (uint32_t)vol->nx) {
+            const float *row = vol->rho + idx;
+            int32_t first = -1, last = -1;
+            for (int32_t i = 0; i < vol->nx; i++) {
+                if (cv_clamp_density(row[i]) > 0.0f) { first = i; break; }
+            }
+            if (first < 0) continue;
+            for (int32_t i = vol->nx - 1; i >= first; i--) {
+                if (cv_clamp_density(row[i]) > 0.0f) { last = i; break; }
+            }
+            if (first < lo[0]) lo[0] = first;
+            if (last > hi[0]) hi[0] = last;
+            if (j < lo[1]) lo[1] = j;
+            if (j > hi[1]) hi[1] = j;
+            if (k < lo[2]) lo[2] = k;
+            if (k > hi[2]) hi[2] = k;
+        }
+    }
+    vol->empty = hi[0] < 0;
+    if (vol->empty) return;
+    const int32_t n[3] = {vol->nx, vol->ny, vol->nz};
+    const double e[3] = {vol->e.x, vol->e.y, vol->e.z};
+    for (int a = 0; a < 3; a++) {
+        int32_t a0 = lo[a] > 0 ? lo[a] - 1 : 0;
+        int32_t a1 = hi[a] < n[a] - 1 ? hi[a] + 1 : n[a] - 1;
+        /* Voxel i spans [i h - e, (i + 1) h - e]; the outer faces are exactly -e and e. */
+        vol->lo[a] = a0 == 0 ? -e[a] : (double)a0 * h - e[a];
+        vol->hi[a] = a1 == n[a] - 1 ? e[a] : (double)(a1 + 1) * h - e[a];
+    }
+}
+
+/* Slab method: the part of the ray eye + t d (t >= 0) inside [lo, hi]; 0 when it misses. */
+static int intersect(vec3 o, vec3 d, const double lo[3], const double hi[3], double *t0, double *t1) {
+    const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+    double a = 0.0, b = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        if (dd[k] == 0.0) {
+            if (oo[k] < lo[k] || oo[k] > hi[k]) return 0;
+            continue;
+        }
+        double inv = 1.0 / dd[k];
+        double ta = (lo[k] - oo[k]) * inv, tb = (hi[k] - oo[k]) * inv;
+        if (ta > tb) { double s = ta; ta = tb; tb = s; }
+        if (ta > a) a = ta;
+        if (tb < b) b = tb;
+    }
+    if (!(a <= b)) return 0;
+    *t0 = a;
+    *t1 = b;
+    return 1;
+}
+
+/* Texel coordinate u = tc * n - 0.5 -> the two clamped texel indices and the fraction. */
+static inline void texel(double u, int32_t n, int32_t *i0, int32_t *i1, double *f) {
+    double fl = floor(u);
+    *f = u - fl;
+    /* Samples lie inside the box up to rounding; the clamp also keeps the cast defined. */
+    if (fl < -1.0) fl = -1.0;
+    if (fl > (double)n) fl = (double)n;
+    int32_t a = (int32_t)fl, b = a + 1;
+    *i0 = a < 0 ? 0 : a > n - 1 ? n - 1 : a;
+    *i1 = b < 0 ? 0 : b > n - 1 ? n - 1 : b;
+}
+
+static inline double lerp(double a, double b, double f) { return a + (b - a) * f; }
+
+/* Trilinear value of v at the eight corners c[] with fractions fx, fy, fz. */
+static inline double trilinear(const float *v, const uint32_t c[8], double fx, double fy, double fz) {
+    double c00 = lerp(cv_clamp_density(v[c[0]]), cv_clamp_density(v[c[1]]), fx);
+    double c10 = lerp(cv_clamp_density(v[c[2]]), cv_clamp_density(v[c[3]]), fx);
+    double c01 = lerp(cv_clamp_density(v[c[4]]), cv_clamp_density(v[c[5]]), fx);
+    double c11 = lerp(cv_clamp_density(v[c[6]]), cv_clamp_density(v[c[7]]), fx);
+    return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
+}
+
+static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
+    double A = 0.0, C = 0.0; /* C: sum of (1 - A) alpha l; times colour at the end */
+    double t0, t1;
+    if (!vol->empty && intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) {
+        const double ds = cam->ds, j = cam->jitter;
+        double m = ceil(t0 / ds - j);
+        if (m < 0.0) m = 0.0;
+        for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
+            double t = (m + j) * ds;
+            if (t < t0) continue; /* ceil() rounded down: at most one step */
+            if (t > t1) break;
+            count++;
+            double u = (cam->eye.x + t * d.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
+            double v = (cam->eye.y + t * d.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
+            double w = (cam->eye.z + t * d.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
+            int32_t i0, i1, j0, j1, k0, k1;
+            double fx, fy, fz;
+            texel(u, vol->nx, &i0, &i1, &fx);
+            texel(v, vol->ny, &j0, &j1, &fy);
+            texel(w, vol->nz, &k0, &k1, &fz);
+            uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
+            uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
+            uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
+            const uint32_t c[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
+                                   x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
+            double rho = trilinear(vol->rho, c, fx, fy, fz);
+            if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
+            double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, cam->exponent);
+            double l = trilinear(vol->light, c, fx, fy, fz);
+            double wgt = (1.0 - A) * alpha;
+            C += wgt * l;
+            A += wgt;
+            if (A >= CV_RENDER_STOP) break;
+        }
+    }
+    double T = 1.0 - A;
+    out[0] = (float)(C * cam->col[0] + T * cam->bg[0]);
+    out[1] = (float)(C * cam->col[1] + T * cam->bg[1]);
+    out[2] = (float)(C * cam->col[2] + T * cam->bg[2]);
+}
+
+static int32_t make_camera(const double *view, int32_t width, int32_t height, double box_diagonal,
+                           double h, camera *cam) {
+    for (int i = 0; i < CV_VIEW_DOUBLES; i++) {
+        if (!isfinite(view[i])) return CV_ERR_VIEW;
+    }
+    for (int i = 0; i < 6; i++) {
+        if (fabs(view[i]) > CV_RENDER_MAX_COORD) return CV_ERR_VIEW;
+    }
+    const double fov = view[9], slices = view[10], jitter = view[11];
+    if (!(fov > 0.0 && fov < 180.0)) return CV_ERR_VIEW;
+    if (!(slices >= 1.0 && slices <= CV_RENDER_MAX_SLICES) || floor(slices) != slices) return CV_ERR_VIEW;
+    if (!(jitter >= 0.0 && jitter < 1.0)) return CV_ERR_VIEW;
+    for (int i = 12; i < CV_VIEW_DOUBLES; i++) {
+        if (!(view[i] >= 0.0)) return CV_ERR_VIEW;
+    }
+    vec3 eye = v3(view[0], view[1], view[2]), target = v3(view[3], view[4], view[5]);
+    vec3 f, up, r;
+    if (!v3_normalize(v3_sub(target, eye), &f)) return CV_ERR_VIEW; /* eye == target */
+    if (!v3_normalize(v3(view[6], view[7], view[8]), &up)) return CV_ERR_VIEW;
+    vec3 fxu = v3_cross(f, up);
+    if (!(sqrt(v3_dot(fxu, fxu)) >= CV_RENDER_MIN_SIN)) return CV_ERR_VIEW; /* up parallel to F */
+    v3_normalize(fxu, &r);
+    cam->eye = eye;
+    cam->f = f;
+    cam->r = r;
+    cam->v = v3_cross(r, f);
+    cam->tan_half = tan(fov * 0.5 * CV_DEG_TO_RAD);
+    cam->aspect = (double)height / (double)width;
+    cam->ds = box_diagonal / slices;
+    cam->jitter = jitter;
+    cam->exponent = cam->ds / h;
+    cam->max_samples = (int32_t)slices + 2;
+    for (int c = 0; c < 3; c++) {
+        cam->col[c] = view[12 + c] * view[15];
+        cam->bg[c] = view[16 + c];
+    }
+    return CV_OK;
+}
+
+int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
+                  const double *view, int32_t width, int32_t height, float *rgb_out) {
+    if (!density || !light || !view || !rgb_out) return CV_ERR_NULL;
+    uint32_t n = cv_voxel_count(nx, ny, nz);
+    if (!n) return CV_ERR_DIMS;
+    if (width < 1 || height < 1 || (int64_t)width * (int64_t)height > CV_RENDER_MAX_PIXELS) {
+        return CV_ERR_IMAGE;
+    }
+    int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
+    const double h = 2.0 / (double)nmax;
+    volume vol;
+    vol.rho = density;
+    vol.light = light;
+    vol.nx = nx; vol.ny = ny; vol.nz = nz;
+    vol.nxy = (uint32_t)nx * (uint32_t)ny;
+    vol.e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
+    vol.inv2e = v3(1.0 / (2.0 * vol.e.x), 1.0 / (2.0 * vol.e.y), 1.0 / (2.0 * vol.e.z));
+    camera cam = {0};
+    int32_t err = make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol.e, vol.e)), h, &cam);
+    if (err) return err;
+    find_sub_box(&vol, h);
+
+    for (int32_t py = 0; py < height; py++) {
+        double sy = (1.0 - 2.0 * ((double)py + 0.5) / (double)height) * cam.tan_half * cam.aspect;
+        for (int32_t px = 0; px < width; px++) {
+            double sx = (2.0 * ((double)px + 0.5) / (double)width - 1.0) * cam.tan_half;
+            vec3 d = v3(cam.f.x + sx * cam.r.x + sy * cam.v.x,
+                        cam.f.y + sx * cam.r.y + sy * cam.v.y,
+                        cam.f.z + sx * cam.r.z + sy * cam.v.z);
+            d = v3_scale(d, 1.0 / sqrt(v3_dot(d, d)));
+            march(&vol, &cam, d, rgb_out + 3 * ((size_t)py * (size_t)width + (size_t)px));
+        }
+    }
+    return CV_OK;
+}
