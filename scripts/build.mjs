@@ -2,14 +2,17 @@
 // inside Node: no system compiler, no Emscripten), and the TypeScript sources to dist/.
 //   node scripts/build.mjs              build everything
 //   node scripts/build.mjs --if-needed  skip when dist/ is newer than every source
-import { readFileSync, writeFileSync, mkdirSync, readdirSync, statSync, existsSync, rmSync, cpSync, copyFileSync } from 'node:fs';
+import { readFileSync, writeFileSync, mkdirSync, readdirSync, statSync, existsSync, rmSync, cpSync, copyFileSync, renameSync } from 'node:fs';
 import { join, dirname, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { execFileSync } from 'node:child_process';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
-const dist = join(root, 'dist');
-const stamp = join(dist, '.build-stamp');
+const finalDist = join(root, 'dist');
+const stamp = join(finalDist, '.build-stamp');
+// Build into a fresh folder beside dist/ and swap it in at the end, so that a failed build
+// leaves the last good one and a running test never sees a half-written dist/.
+const dist = join(root, `.dist-build-${process.pid}`);
 
 import { CORE_SOURCES, WASM_ONLY, CORE_HEADERS, C_FLAGS } from './c-config.mjs';
 
@@ -85,9 +88,14 @@ if (ifNeeded && existsSync(stamp) && statSync(stamp).mtimeMs >= newestMtime(sour
 }
 rmSync(dist, { recursive: true, force: true });
 mkdirSync(dist, { recursive: true });
+process.on('exit', () => rmSync(dist, { recursive: true, force: true }));
 const t0 = performance.now();
 const bytes = await buildWasm();
 const count = await buildTs();
 typecheck();
-writeFileSync(stamp, new Date().toISOString());
-console.log(`build: cloudview.wasm ${bytes} bytes, ${count} TypeScript modules, ${((performance.now() - t0) / 1000).toFixed(1)} s (${relative(process.cwd(), dist) || '.'})`);
+writeFileSync(join(dist, '.build-stamp'), new Date().toISOString());
+const old = `${finalDist}.old-${process.pid}`;
+if (existsSync(finalDist)) renameSync(finalDist, old);
+renameSync(dist, finalDist);
+rmSync(old, { recursive: true, force: true });
+console.log(`build: cloudview.wasm ${bytes} bytes, ${count} TypeScript modules, ${((performance.now() - t0) / 1000).toFixed(1)} s (${relative(process.cwd(), finalDist) || '.'})`);

@@ -34,6 +34,7 @@ export type SampleSource =
 
 export const DEFAULT_SAMPLES: Record<string, SampleSource> = {
   procedural: { kind: 'procedural', dims: [64, 64, 64], seed: 7, up: 'z' },
+  procedural128: { kind: 'procedural', dims: [128, 128, 128], seed: 7, up: 'z' },
   wdas: { kind: 'file', file: 'samples/wdas_cloud.nrrd', up: 'y' },
 };
 

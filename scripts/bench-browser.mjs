@@ -1,0 +1,72 @@
+// Render-side benchmark in headless Chromium (SwiftShader, so CPU-bound: compare rows, not
+// absolute numbers): frame ms against slice count on a 128^3 grid, what the half-resolution
+// texture level saves and costs (PSNR), and the re-shade time while dragging the light.
+//   node scripts/bench-browser.mjs [--size WxH] [--out DIR]
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { launch, waitReady, haveChromium } from '../tests/browser/harness.mjs';
+
+const arg = (name, fallback) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? process.argv[i + 1] : fallback;
+};
+const [W, H] = arg('--size', '480x360').split('x').map(Number);
+const outDir = arg('--out', 'bench/results');
+if (!haveChromium) {
+  console.error('bench-browser: /usr/bin/chromium not found (apt-get install chromium)');
+  process.exit(1);
+}
+
+const h = await launch();
+try {
+  const page = await h.page(W, H);
+  await page.goto(`${h.base}#src=sample:procedural128&camera=0,-3.2,1.4&light=40,30,30&jitter=0.5&slices=100&lod=1`);
+  await waitReady(page, 180000);
+  const result = await page.evaluate(async () => {
+    const view = window.cloudview.view;
+    const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[s.length >> 1]; };
+    const time = (choice, n = 7) => { view.drawNow(choice); const t = []; for (let i = 0; i < n; i++) t.push(view.drawNow(choice)); return median(t); };
+    const pixels = (choice) => {
+      view.drawNow(choice);
+      const gl = view.canvas.getContext('webgl2');
+      const px = new Uint8Array(gl.drawingBufferWidth * gl.drawingBufferHeight * 4);
+      gl.readPixels(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      return px;
+    };
+    const psnr = (a, b) => {
+      let se = 0, n = 0;
+      for (let i = 0; i < a.length; i += 4) for (let c = 0; c < 3; c++) { const d = a[i + c] - b[i + c]; se += d * d; n++; }
+      return se === 0 ? Infinity : 10 * Math.log10((255 * 255) / (se / n));
+    };
+    const slices = [];
+    const reference = pixels({ slices: 400, lod: 0 });
+    for (const s of [20, 50, 100, 200, 400]) {
+      slices.push({ slices: s, lod0Ms: time({ slices: s, lod: 0 }), lod1Ms: time({ slices: s, lod: 1 }),
+        psnrVs400: psnr(pixels({ slices: s, lod: 0 }), reference), lod1PsnrVsLod0: psnr(pixels({ slices: s, lod: 1 }), pixels({ slices: s, lod: 0 })) });
+    }
+    // Re-shade while dragging: the view switches to half resolution when a full shade is slow.
+    const shade = () => new Promise((resolve) => view.addEventListener('shade', (e) => resolve(e.detail), { once: true }));
+    const drag = [];
+    view.setDragging(true);
+    for (let i = 0; i < 4; i++) {
+      const p = shade();
+      view.setLight({ kind: 'point', xyz: [40 * Math.cos(i), 40 * Math.sin(i), 30] });
+      drag.push(await p);
+    }
+    const p = shade();
+    view.setDragging(false);
+    const release = await p;
+    return { slices, drag, release, dims: view.stats.dims, textureBytes: view.stats.textureBytes };
+  });
+  const rows = result.slices.map((r) => `| ${r.slices} | ${r.lod0Ms.toFixed(1)} | ${r.lod1Ms.toFixed(1)} | ${(r.lod0Ms / r.lod1Ms).toFixed(2)} | ${r.psnrVs400.toFixed(1)} | ${r.lod1PsnrVsLod0.toFixed(1)} |`);
+  const md = [`Frame ms in headless Chromium (SwiftShader, CPU), ${W}x${H}, procedural 128^3 grid:`, '',
+    '| slices | full-res texture ms | half-res texture ms | speed-up | PSNR vs 400 slices (dB) | half-res PSNR vs full-res (dB) |',
+    '|---:|---:|---:|---:|---:|---:|', ...rows, '',
+    `Re-shade while dragging: ${result.drag.map((d) => `${d.ms.toFixed(0)} ms${d.half ? ' (half res ' + d.dims.join('x') + ')' : ''}`).join(', ')}; on release ${result.release.ms.toFixed(0)} ms at ${result.release.dims.join('x')}.`].join('\n');
+  console.log(md);
+  mkdirSync(outDir, { recursive: true });
+  writeFileSync(join(outDir, 'browser-render.json'), JSON.stringify({ date: new Date().toISOString(), size: [W, H], ...result }, null, 1) + '\n');
+  writeFileSync(join(outDir, 'browser-render.md'), md + '\n');
+} finally {
+  await h.close();
+}
