@@ -15,6 +15,7 @@
 typedef struct {
     int32_t nx, ny, nz;
     uint32_t n, nxy;
+    double inv_nx, inv_nxy; /* 1/nx, 1/(nx*ny) for cv_decode */
     double h;
     const int64_t *ax, *ay, *az;
     int64_t kmin, kmax;
@@ -32,10 +33,19 @@ static inline uint32_t cv_slab_of_key(const cv_keys *t, int64_t key) {
     return s < 0 ? 0u : (uint64_t)s < t->nslabs ? (uint32_t)s : t->nslabs - 1;
 }
 
+/* idx / d for idx < 2^32 by a floating-point reciprocal and one correction step (an integer
+ * division per voxel is several times slower, and the sweep decodes every voxel). */
+static inline uint32_t cv_div(uint32_t idx, uint32_t d, double inv_d) {
+    uint32_t q = (uint32_t)((double)idx * inv_d);
+    if ((uint64_t)q * d > idx) q--;
+    else if ((uint64_t)(q + 1) * d <= idx) q++;
+    return q;
+}
+
 static inline void cv_decode(const cv_keys *t, uint32_t idx, int32_t *i, int32_t *j, int32_t *k) {
-    uint32_t kk = idx / t->nxy;
+    uint32_t kk = cv_div(idx, t->nxy, t->inv_nxy);
     uint32_t r = idx - kk * t->nxy;
-    uint32_t jj = r / (uint32_t)t->nx;
+    uint32_t jj = cv_div(r, (uint32_t)t->nx, t->inv_nx);
     *i = (int32_t)(r - jj * (uint32_t)t->nx);
     *j = (int32_t)jj;
     *k = (int32_t)kk;

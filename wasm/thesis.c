@@ -153,49 +153,32 @@ static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double 
 /* Beyond the grid's faces: a key difference so large that no neighbour there is upstream. */
 #define CV_OUTSIDE ((int64_t)1 << 61)
 
-/* One neighbour's contribution to the sum: its alpha_accum if upstream, else 0. Branch-free:
- * the load always happens (the address is clamped into the grid) and the bits are masked,
- * because the upstream pattern is unpredictable and a branch per neighbour costs far more. */
-static inline double term(int64_t dkey, int64_t threshold, const float *value, uint32_t *cnt) {
-    const int up = dkey < threshold;
-    const double v = (double)*value;
-    uint64_t bits;
-    __builtin_memcpy(&bits, &v, sizeof bits);
-    bits &= (uint64_t)0 - (uint64_t)up;
-    double masked;
-    __builtin_memcpy(&masked, &bits, sizeof masked);
-    *cnt += (uint32_t)up;
-    return masked;
-}
-
-#define CV_TERM(di, dj, dk) term(dab[di][dj] + dc[dk], threshold, p + ox[di] + oy[dj] + oz[dk], &cnt)
-#define CV_ROW(dj, dk) ((CV_TERM(0, dj, dk) + CV_TERM(1, dj, dk)) + CV_TERM(2, dj, dk))
-#define CV_PLANE(dk) ((CV_ROW(0, dk) + CV_ROW(1, dk)) + CV_ROW(2, dk))
+#define CV_BIT(di, dj, dk) ((uint32_t)(dab[di][dj] + dc[dk] < threshold) << ((di) + 3 * (dj) + 9 * (dk)))
+#define CV_ROW_BITS(dj, dk) (CV_BIT(0, dj, dk) | CV_BIT(1, dj, dk) | CV_BIT(2, dj, dk))
+#define CV_PLANE_BITS(dk) (CV_ROW_BITS(0, dk) | CV_ROW_BITS(1, dk) | CV_ROW_BITS(2, dk))
 
 /* Visits voxels in `order`; writes alpha_accum into accum[] and alpha_avg into avg_out[].
  * Neighbour N is upstream of K when key(N) - key(K) < threshold: 0 for the exact orders, the
- * start of K's slab (relative to key(K)) for the slab order. The sum is a fixed tree over the
- * 27 offsets (the centre's difference is 0, never upstream), so every valid order gives
- * bit-identical results. */
+ * start of K's slab (relative to key(K)) for the slab order. The 27 tests make a bit mask
+ * without branches (past a face the difference is CV_OUTSIDE, so only neighbours inside the
+ * grid can be upstream, and the centre's difference 0 never is); the upstream values are then
+ * summed in increasing offset order, so every valid order gives bit-identical results. */
 static void sweep(const cv_keys *t, int slab_mode, const float *density, const uint32_t *order,
                   float *accum, float *avg_out) {
     const double c = cv_thesis_constant();
     const int32_t nx = t->nx, ny = t->ny, nz = t->nz, sz = (int32_t)t->nxy;
+    int32_t offset[27];
+    for (int dk = 0; dk < 3; dk++)
+        for (int dj = 0; dj < 3; dj++)
+            for (int di = 0; di < 3; di++) offset[di + 3 * dj + 9 * dk] = (di - 1) + (dj - 1) * nx + (dk - 1) * sz;
     for (uint32_t m = 0; m < t->n; m++) {
         const uint32_t idx = order[m];
         int32_t i, j, k;
         cv_decode(t, idx, &i, &j, &k);
-        const int lo_x = i > 0, hi_x = i < nx - 1, lo_y = j > 0, hi_y = j < ny - 1;
-        const int lo_z = k > 0, hi_z = k < nz - 1;
-        /* Per axis: key differences to the neighbours (CV_OUTSIDE past a face) and clamped
-         * index offsets (so that every load stays inside the grid). */
         const int64_t ka = t->ax[i], kb = t->ay[j], kc = t->az[k];
-        const int64_t da[3] = {lo_x ? t->ax[i - 1] - ka : CV_OUTSIDE, 0, hi_x ? t->ax[i + 1] - ka : CV_OUTSIDE};
-        const int64_t db[3] = {lo_y ? t->ay[j - 1] - kb : CV_OUTSIDE, 0, hi_y ? t->ay[j + 1] - kb : CV_OUTSIDE};
-        const int64_t dc[3] = {lo_z ? t->az[k - 1] - kc : CV_OUTSIDE, 0, hi_z ? t->az[k + 1] - kc : CV_OUTSIDE};
-        const int32_t ox[3] = {-lo_x, 0, hi_x};
-        const int32_t oy[3] = {-lo_y * nx, 0, hi_y * nx};
-        const int32_t oz[3] = {-lo_z * sz, 0, hi_z * sz};
+        const int64_t da[3] = {i > 0 ? t->ax[i - 1] - ka : CV_OUTSIDE, 0, i < nx - 1 ? t->ax[i + 1] - ka : CV_OUTSIDE};
+        const int64_t db[3] = {j > 0 ? t->ay[j - 1] - kb : CV_OUTSIDE, 0, j < ny - 1 ? t->ay[j + 1] - kb : CV_OUTSIDE};
+        const int64_t dc[3] = {k > 0 ? t->az[k - 1] - kc : CV_OUTSIDE, 0, k < nz - 1 ? t->az[k + 1] - kc : CV_OUTSIDE};
         int64_t dab[3][3];
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++) dab[a][b] = da[a] + db[b];
@@ -204,18 +187,23 @@ static void sweep(const cv_keys *t, int slab_mode, const float *density, const u
             const int64_t key = ka + kb + kc;
             threshold = t->kmin + (int64_t)cv_slab_of_key(t, key) * t->width - key;
         }
+        uint32_t mask = CV_PLANE_BITS(0) | CV_PLANE_BITS(1) | CV_PLANE_BITS(2);
+        const uint32_t cnt = (uint32_t)__builtin_popcount(mask);
         const float *p = accum + idx;
-        uint32_t cnt = 0;
-        const double sum = (CV_PLANE(0) + CV_PLANE(1)) + CV_PLANE(2);
+        double sum = 0.0;
+        while (mask) {
+            sum += (double)p[offset[__builtin_ctz(mask)]];
+            mask &= mask - 1;
+        }
         const double avg = cnt ? sum / (double)cnt : 1.0;
         const double alpha = (double)cv_clamp_density(density[idx]);
         accum[idx] = (float)((1.0 - c * alpha) * avg);
         avg_out[idx] = (float)avg;
     }
 }
-#undef CV_PLANE
-#undef CV_ROW
-#undef CV_TERM
+#undef CV_PLANE_BITS
+#undef CV_ROW_BITS
+#undef CV_BIT
 
 int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
                         int32_t light_kind, double lx, double ly, double lz, int32_t order,
@@ -238,6 +226,8 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
     const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
     cv_keys t = {0};
     t.nx = nx; t.ny = ny; t.nz = nz; t.n = n; t.nxy = (uint32_t)nx * (uint32_t)ny;
+    t.inv_nx = 1.0 / (double)nx;
+    t.inv_nxy = 1.0 / (double)t.nxy;
     t.h = 2.0 / (double)nmax;
 
     double scale;
