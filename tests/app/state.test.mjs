@@ -1,0 +1,69 @@
+// The URL fragment: readable, round-trips exactly, and nothing from it is trusted.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { join } from 'node:path';
+import { root } from '../helpers.mjs';
+
+const { parseFragment, formatFragment, DEFAULT_STATE, validateSrc } = await import(join(root, 'dist', 'app', 'state.js'));
+
+test('the issue example parses into a point light and a camera', () => {
+  const { state, notices } = parseFragment('#light=40,30,10&camera=0,-4,2');
+  assert.deepEqual(notices, []);
+  assert.deepEqual(state.light, { kind: 'point', xyz: [40, 30, 10] });
+  assert.deepEqual(state.camera, [0, -4, 2]);
+  assert.deepEqual(state.target, DEFAULT_STATE.target);
+});
+
+test('format then parse gives the same state, for every key', () => {
+  const s = { ...structuredClone(DEFAULT_STATE), src: 'https://example.org/a b/cloud.nrrd', light: { kind: 'directional', xyz: [0.3, -0.5, 0.8] },
+    color: [1, 0.5, 0.25], intensity: 2.5, camera: [1.5, -2.25, 3], target: [0.1, 0, -0.2], up: 'y', fov: 35, order: 'slab',
+    slices: 140, lod: false, jitter: 0.5, time: 3,
+    tf: { lo: 0, hi: 0.001, ramp: false, gaussians: [{ c: 0.5, w: 0.1, a: 1 }, { c: 0.8, w: 0.05, a: 0.3 }] } };
+  const text = formatFragment(s);
+  assert.match(text, /^src=https:\/\/example\.org\/a%20b\/cloud\.nrrd&sun=0\.3,-0\.5,0\.8&/);
+  const back = parseFragment('#' + text);
+  assert.deepEqual(back.notices, []);
+  assert.deepEqual(back.state, s);
+});
+
+test('malformed values fall back to defaults with a notice each, never a throw', () => {
+  const bad = '#light=1,2&camera=nan,0,0&slices=-5&src=javascript:alert(1)&bogus=1&fov=999&tf=ramp,1,1&order=bubble&color=2,0,0&%E0%A4%A=x';
+  const { state, notices } = parseFragment(bad);
+  assert.deepEqual(state.light, DEFAULT_STATE.light);
+  assert.deepEqual(state.camera, DEFAULT_STATE.camera);
+  assert.equal(state.slices, DEFAULT_STATE.slices);
+  assert.equal(state.src, DEFAULT_STATE.src);
+  assert.equal(state.fov, DEFAULT_STATE.fov);
+  assert.equal(state.order, DEFAULT_STATE.order);
+  assert.deepEqual(state.tf, DEFAULT_STATE.tf);
+  assert.equal(notices.length, 10, notices.join('\n'));
+  assert.ok(notices.some((n) => /src: only http\(s\) URLs/.test(n)));
+  assert.ok(notices.some((n) => /unknown parameter "bogus"/.test(n)));
+});
+
+test('src accepts relative paths, http(s) and sample ids, and refuses other schemes', () => {
+  for (const ok of ['samples/wdas_cloud.nrrd', '/data/x.nrrd', 'https://a.example/x.nrrd', 'http://localhost:8080/y', 'sample:wdas']) {
+    assert.equal(validateSrc(ok), ok);
+  }
+  for (const bad of ['javascript:alert(1)', 'data:text/html,<b>', 'blob:https://x/y', 'file:///etc/passwd', 'x'.repeat(3000), 'a\u0000b']) {
+    assert.throws(() => validateSrc(bad), /src:/);
+  }
+});
+
+test('a light and a sun together keep the first and say so', () => {
+  const { state, notices } = parseFragment('light=1,2,3&sun=0,0,1');
+  assert.deepEqual(state.light, { kind: 'point', xyz: [1, 2, 3] });
+  assert.equal(notices.length, 1);
+});
+
+test('camera equal to target is refused', () => {
+  const { state, notices } = parseFragment('camera=1,1,1&target=1,1,1');
+  assert.deepEqual(state.camera, DEFAULT_STATE.camera);
+  assert.equal(notices.length, 1);
+});
+
+test('a very long fragment is refused whole', () => {
+  const { state, notices } = parseFragment('#light=1,2,3&' + 'x'.repeat(10000));
+  assert.deepEqual(state, DEFAULT_STATE);
+  assert.equal(notices.length, 1);
+});
