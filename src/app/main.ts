@@ -141,9 +141,10 @@ window.addEventListener('drop', (e) => {
   if (f) openFile(f);
 });
 
-// Open what the link names (the bundled sample by default). A link without src was made from
-// a dropped file, which cannot be reopened.
-if (location.hash.length > 1 && !/(^|[#&])src=/.test(location.hash)) {
-  notice('Link: this link was made from a dropped file, which cannot be reopened; showing the sample.');
-}
-open(parsed.state.src ?? 'sample:procedural', urlHadTf);
+// Open what the link names: the bundled sample by default, and also for a link made from a
+// dropped file (src=dropped, which parseFragment has already noted).
+// A sample brings its own up axis; the link's (a view turned to the other axis) wins.
+const urlUp = /(^|[#&])up=(y|z)(&|$)/.test(location.hash) ? parsed.state.up : null;
+open(parsed.state.src ?? 'sample:procedural', urlHadTf).then(() => {
+  if (urlUp && view.state.up !== urlUp) view.setState({ up: urlUp });
+});

@@ -50,6 +50,8 @@ export const DEFAULT_STATE: ViewState = {
 };
 
 const MAX_COORD = 1e9;
+/** The src of a view showing a dropped local file: kept in links so that they can say so. */
+export const DROPPED = 'dropped';
 const MAX_SRC = 2048;
 
 function vec3(s: string, limit: number, name: string): Vec3 {
@@ -100,7 +102,12 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
     }
     try {
       switch (key) {
-        case 'src': state.src = validateSrc(value); break;
+        case 'src':
+          if (value === DROPPED) {
+            state.src = null;
+            notices.push('this link was made from a file dropped into the page, which a link cannot reopen');
+          } else state.src = validateSrc(value);
+          break;
         case 'light':
         case 'sun': {
           if (haveLight) throw new Error('give either light or sun, not both');
@@ -164,7 +171,7 @@ const v3 = (v: readonly number[]) => v.map(num).join(',');
 /** The fragment for a state (without '#'); keys in a fixed order, values readable. */
 export function formatFragment(s: ViewState): string {
   const parts: [string, string][] = [];
-  if (s.src !== null) parts.push(['src', s.src]);
+  parts.push(['src', s.src ?? DROPPED]);
   parts.push([s.light.kind === 'point' ? 'light' : 'sun', v3(s.light.xyz)]);
   parts.push(['color', v3(s.color)], ['intensity', num(s.intensity)], ['camera', v3(s.camera)],
     ['target', v3(s.target)], ['up', s.up], ['fov', num(s.fov)], ['model', s.model], ['order', s.order],

@@ -156,7 +156,8 @@ export class CloudView extends EventTarget {
       this.afterLoad(info);
       return info;
     } catch (e) {
-      if ((e as Error).name !== 'AbortError') this.fail((e as Error).message);
+      // A view disposed mid-load (an element removed) rejects quietly: nobody is left to tell.
+      if ((e as Error).name !== 'AbortError' && !this.disposed) this.fail((e as Error).message);
       this.maybeReady();
       throw e;
     }

@@ -51,7 +51,15 @@ export class CloudViewElement extends HTMLElement {
         this.dispatchEvent(new CustomEvent(type, { detail: (e as CustomEvent).detail }));
       });
     }
-    this.view.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf')).catch(() => undefined);
+    this.loadSrc(state);
+  }
+
+  /** Loads the src; a sample's own up axis gives way to an up attribute, as tf to a tf attribute. */
+  private loadSrc(state: ViewState): void {
+    const view = this.view;
+    view?.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf'))
+      .then(() => { if (this.view === view && this.hasAttribute('up') && view.state.up !== state.up) view.setState({ up: state.up }); })
+      .catch(() => undefined);
   }
 
   disconnectedCallback(): void {
@@ -64,7 +72,7 @@ export class CloudViewElement extends HTMLElement {
     if (!this.view || old === value || name === 'controls') return;
     const { state } = stateFromAttributes(this);
     if (name === 'src') {
-      this.view.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf')).catch(() => undefined);
+      this.loadSrc(state);
       return;
     }
     const patch: Partial<ViewState> = {};

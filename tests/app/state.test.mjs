@@ -67,3 +67,14 @@ test('a very long fragment is refused whole', () => {
   assert.deepEqual(state, DEFAULT_STATE);
   assert.equal(notices.length, 1);
 });
+
+test('a view of a dropped file links as src=dropped, which reopens the sample with a notice', () => {
+  const text = formatFragment({ ...structuredClone(DEFAULT_STATE), src: null });
+  assert.match(text, /^src=dropped&/);
+  const { state, notices } = parseFragment(text);
+  assert.equal(state.src, null);
+  assert.equal(notices.length, 1);
+  assert.match(notices[0], /dropped into the page/);
+  // A hand-written link without src is simply the default sample, with no notice.
+  assert.deepEqual(parseFragment('#light=40,30,10&camera=0,-4,2').notices, []);
+});
