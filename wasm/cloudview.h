@@ -32,7 +32,8 @@ enum {
     CV_ERR_LIGHT = -3,   /* light position not finite, or a zero / non-finite direction */
     CV_ERR_ORDER = -4,   /* unknown processing order */
     CV_ERR_KIND = -5,    /* unknown light kind */
-    CV_ERR_WORK = -6     /* work buffer smaller than cv_thesis_work_bytes() */
+    CV_ERR_WORK = -6,    /* work buffer smaller than cv_thesis_work_bytes() */
+    CV_ERR_PARAM = -9    /* a model parameter (sigma_t, step, ...) is not finite or out of range */
 };
 
 /* Light kinds. */
@@ -75,6 +76,15 @@ CV_API(cv_shade_thesis)
 int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
                         int32_t light_kind, double lx, double ly, double lz, int32_t order,
                         float *transmittance, float *intensity, void *work, size_t work_bytes);
+
+/* thesis-physical: the same scheme with c = 1 and alpha_K = 1 - exp(-sigma_t rho_K h), which
+ * turns eq. 3 into Beer-Lambert along the neighbour graph (sigma_t: extinction per unit density
+ * per world unit, in [0, 1e6], else CV_ERR_PARAM). transmittance and intensity as above. */
+CV_API(cv_shade_thesis_physical)
+int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                                 int32_t light_kind, double lx, double ly, double lz,
+                                 double sigma_t, int32_t order, float *transmittance,
+                                 float *intensity, void *work, size_t work_bytes);
 
 /* The blur term B_K of eq. 2 for one world-space point, with the clamp documented in
  * README.md (identical to eq. 2 wherever 1.5*theta <= 60 degrees). Exposed for tests. */

@@ -163,8 +163,10 @@ static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double 
  * without branches (past a face the difference is CV_OUTSIDE, so only neighbours inside the
  * grid can be upstream, and the centre's difference 0 never is); the upstream values are then
  * summed in increasing offset order, so every valid order gives bit-identical results. */
-static void sweep(const cv_keys *t, int slab_mode, const float *density, const uint32_t *order,
-                  float *accum, float *avg_out) {
+static void sweep(const cv_keys *t, int slab_mode, double sigma_t_h, const float *density,
+                  const uint32_t *order, float *accum, float *avg_out) {
+    /* eq. 3's attenuation (1 - c alpha_K); thesis-physical (sigma_t_h >= 0): c = 1 and
+     * alpha_K = 1 - exp(-sigma_t rho_K h), i.e. Beer-Lambert over one voxel. */
     const double c = cv_thesis_constant();
     const int32_t nx = t->nx, ny = t->ny, nz = t->nz, sz = (int32_t)t->nxy;
     int32_t offset[27];
@@ -197,7 +199,8 @@ static void sweep(const cv_keys *t, int slab_mode, const float *density, const u
         }
         const double avg = cnt ? sum / (double)cnt : 1.0;
         const double alpha = (double)cv_clamp_density(density[idx]);
-        accum[idx] = (float)((1.0 - c * alpha) * avg);
+        const double keep = sigma_t_h < 0.0 ? 1.0 - c * alpha : (alpha > 0.0 ? exp(-sigma_t_h * alpha) : 1.0);
+        accum[idx] = (float)(keep * avg);
         avg_out[idx] = (float)avg;
     }
 }
@@ -205,9 +208,11 @@ static void sweep(const cv_keys *t, int slab_mode, const float *density, const u
 #undef CV_ROW_BITS
 #undef CV_BIT
 
-int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
-                        int32_t light_kind, double lx, double ly, double lz, int32_t order,
-                        float *transmittance, float *intensity, void *work, size_t work_bytes) {
+/* Both thesis variants: sigma_t < 0 selects the 2004 constants. */
+static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                            int32_t light_kind, double lx, double ly, double lz, double sigma_t,
+                            int32_t order, float *transmittance, float *intensity, void *work,
+                            size_t work_bytes) {
     const uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     if (!density || !transmittance || !intensity || !work) return CV_ERR_NULL;
@@ -240,7 +245,10 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
             else { wx = 0.0; wy = 0.0; wz = 1.0; }
         }
         fill_keys(&t, ax, ay, az, wx, wy, wz, CV_LIGHT_DIRECTIONAL, &scale);
-        t.width = (int64_t)rint(t.h * scale);
+        /* One voxel thick, a hair less: each per-axis term carries the rounding of a double
+         * near 2^60 (up to ~2^-53 relative), so voxels one spacing apart along an axis-aligned
+         * light must stay more than one width apart to land in different slabs. */
+        t.width = (int64_t)(t.h * scale * (1.0 - 1e-9));
         if (t.width < 1) t.width = 1;
         uint64_t ns = (uint64_t)((t.kmax - t.kmin) / t.width) + 1;
         uint64_t cap = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz + 2;
@@ -256,7 +264,7 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
     }
 
     /* accum lives in transmittance[], alpha_avg in intensity[] until the final pass. */
-    sweep(&t, order == CV_ORDER_SLAB, density, ord, transmittance, intensity);
+    sweep(&t, order == CV_ORDER_SLAB, sigma_t < 0.0 ? -1.0 : sigma_t * t.h, density, ord, transmittance, intensity);
 
     const double h = t.h;
     uint32_t idx = 0;
@@ -275,4 +283,20 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
         }
     }
     return CV_OK;
+}
+
+int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                        int32_t light_kind, double lx, double ly, double lz, int32_t order,
+                        float *transmittance, float *intensity, void *work, size_t work_bytes) {
+    return shade_thesis(density, nx, ny, nz, light_kind, lx, ly, lz, -1.0, order, transmittance,
+                        intensity, work, work_bytes);
+}
+
+int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                                 int32_t light_kind, double lx, double ly, double lz,
+                                 double sigma_t, int32_t order, float *transmittance,
+                                 float *intensity, void *work, size_t work_bytes) {
+    if (!(sigma_t >= 0.0 && sigma_t <= 1e6)) return CV_ERR_PARAM;
+    return shade_thesis(density, nx, ny, nz, light_kind, lx, ly, lz, sigma_t, order, transmittance,
+                        intensity, work, work_bytes);
 }

@@ -23,6 +23,7 @@ const ERRORS: Record<number, string> = {
   [-4]: 'CV_ERR_ORDER: unknown order',
   [-5]: 'CV_ERR_KIND: unknown light kind',
   [-6]: 'CV_ERR_WORK: work buffer too small',
+  [-9]: 'CV_ERR_PARAM: a model parameter (sigma_t, step, ...) is not finite or out of range',
   [-7]: 'CV_ERR_VIEW: a view value is not finite or out of range (eye = target, up parallel to the view, fov, slices, jitter, colours)',
   [-8]: 'CV_ERR_IMAGE: width or height < 1, or more than 2^26 pixels',
 };
@@ -87,13 +88,27 @@ export class Core {
 
   shadeThesis(density: Float32Array, dims: readonly [number, number, number], light: Light,
     order: Order): ShadeResult {
+    return this.thesisVariant('cv_shade_thesis', density, dims, light, order, (args) =>
+      this.exports.cv_shade_thesis(...args));
+  }
+
+  /** thesis-physical: c = 1 and alpha_K = 1 - exp(-sigmaT rho_K h) (Beer-Lambert per voxel). */
+  shadeThesisPhysical(density: Float32Array, dims: readonly [number, number, number], light: Light,
+    sigmaT: number, order: Order): ShadeResult {
+    return this.thesisVariant('cv_shade_thesis_physical', density, dims, light, order, ([d, nx, ny, nz, k, lx, ly, lz, o, t, i, w, wb]) =>
+      this.exports.cv_shade_thesis_physical(d, nx, ny, nz, k, lx, ly, lz, sigmaT, o, t, i, w, wb));
+  }
+
+  /** Shared buffer handling of the two thesis exports (same arguments, sigma_t aside). */
+  private thesisVariant(fn: string, density: Float32Array, dims: readonly [number, number, number], light: Light,
+    order: Order, call: (args: [number, number, number, number, number, number, number, number, number, number, number, number, number]) => number): ShadeResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_shade_thesis', -2);
+    if (!n) throw new CoreError(fn, -2);
     if (density.length !== n) {
-      throw new Error(`cv_shade_thesis: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
+      throw new Error(`${fn}: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
-    if (!(order in ORDER_CODE)) throw new CoreError('cv_shade_thesis', -4);
+    if (!(order in ORDER_CODE)) throw new CoreError(fn, -4);
     const work = this.thesisWorkBytes(nx, ny, nz);
     const bytes4 = (n * 4 + 15) & ~15;
     return this.withHeap(3 * bytes4 + work + 16, (ptr) => {
@@ -101,10 +116,9 @@ export class Core {
       this.f32(pDensity, n).set(density);
       const [lx, ly, lz] = light.xyz;
       const t0 = performance.now();
-      const err = this.exports.cv_shade_thesis(pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz,
-        ORDER_CODE[order], pT, pI, pWork, work);
+      const err = call([pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz, ORDER_CODE[order], pT, pI, pWork, work]);
       const ms = performance.now() - t0;
-      if (err) throw new CoreError('cv_shade_thesis', err);
+      if (err) throw new CoreError(fn, err);
       return {
         transmittance: this.f32(pT, n).slice(),
         intensity: this.f32(pI, n).slice(),

@@ -14,6 +14,9 @@ export interface CoreExports {
   cv_thesis_blur(lightKind: number, lx: number, ly: number, lz: number,
     kx: number, ky: number, kz: number): number;
   cv_thesis_constant(): number;
+  cv_shade_thesis_physical(density: number, nx: number, ny: number, nz: number, lightKind: number,
+    lx: number, ly: number, lz: number, sigmaT: number, order: number, transmittance: number,
+    intensity: number, work: number, workBytes: number): number;
   cv_render(density: number, light: number, nx: number, ny: number, nz: number, view: number,
     width: number, height: number, rgbOut: number): number;
 }

@@ -195,8 +195,10 @@ static void test_single_voxel(void) {
 
 static void test_column(void) {
     /* 1x1xN column, sun straight above: each voxel's only upstream neighbour is the one above,
-     * so T_k = prod_{m > k} (1 - c rho_m) exactly. */
-    const int n = 64;
+     * so T_k = prod_{m > k} (1 - c rho_m) exactly. Non-dyadic sizes too (voxel size 2/N). */
+    const int sizes[] = {64, 48, 37};
+    for (int s = 0; s < 3; s++) {
+    const int n = sizes[s];
     grid g = grid_new(1, 1, n);
     for (int k = 0; k < n; k++) g.rho[k] = (float)rnd();
     for (int order = 0; order < 3; order++) {
@@ -210,9 +212,10 @@ static void test_column(void) {
             CHECK(fabs(g.I[k] - I) < 1e-6, "column I[%d] %g vs %g", k, g.I[k], I);
             T *= 1.0 - C_THESIS * g.rho[k];
         }
-        CHECK(worst < 1e-6, "column order %d: max |T - product| = %g", order, worst);
+        CHECK(worst < 1e-6, "column %d, order %d: max |T - product| = %g", n, order, worst);
     }
     grid_free(&g);
+    }
 }
 
 static void test_empty_and_full(void) {
@@ -358,6 +361,42 @@ static void test_extremes(void) {
     CHECK(all_ok, "all extreme cases finite, T in [0, 1], I >= 0");
 }
 
+static void test_thesis_physical(void) {
+    /* c = 1, alpha = 1 - exp(-sigma_t rho h): down a column under a sun straight above, each
+     * voxel's only upstream neighbour is the one above, so T_k = exp(-sigma_t h sum_{m>k} rho_m),
+     * Beer-Lambert at voxel resolution. */
+    const int n = 48;
+    grid g = grid_new(1, 1, n);
+    for (int k = 0; k < n; k++) g.rho[k] = (float)rnd();
+    const double sigma = 7.5, h = 2.0 / n;
+    for (int order = 0; order < 3; order++) {
+        int err = cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sigma, order, g.T, g.I, g.work, g.work_bytes);
+        CHECK(err == CV_OK, "thesis-physical returned %d", err);
+        double tau = 0.0, worst = 0.0;
+        for (int k = n - 1; k >= 0; k--) {
+            double e = fabs(g.T[k] - exp(-sigma * h * tau)) / exp(-sigma * h * tau);
+            if (e > worst) worst = e;
+            tau += g.rho[k];
+        }
+        CHECK(worst < 1e-5, "thesis-physical column, order %d: relative error %g", order, worst);
+    }
+    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, -1.0, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "negative sigma_t");
+    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, NAN, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "NaN sigma_t");
+    grid_free(&g);
+    /* sigma_t = 0: light passes everything; sigma_t = 1e4 through a full grid: 0 behind, finite. */
+    grid f = grid_new(6, 6, 6);
+    for (uint32_t q = 0; q < f.n; q++) f.rho[q] = 1.0f;
+    cv_shade_thesis_physical(f.rho, 6, 6, 6, CV_LIGHT_POINT, 30, 20, 10, 0.0, CV_ORDER_RADIX, f.T, f.I, f.work, f.work_bytes);
+    int ones = 1;
+    for (uint32_t q = 0; q < f.n; q++) ones &= f.T[q] == 1.0f;
+    CHECK(ones, "sigma_t 0: T = 1 everywhere");
+    cv_shade_thesis_physical(f.rho, 6, 6, 6, CV_LIGHT_POINT, 30, 20, 10, 1e4, CV_ORDER_QUICK, f.T, f.I, f.work, f.work_bytes);
+    int ok = 1;
+    for (uint32_t q = 0; q < f.n; q++) ok &= isfinite(f.T[q]) && f.T[q] >= 0.0f && f.T[q] <= 1.0f;
+    CHECK(ok && f.T[0] == 0.0f, "sigma_t 1e4: finite, far corner dark (%g)", f.T[0]);
+    grid_free(&f);
+}
+
 int main(void) {
     test_voxel_count();
     test_sanitize();
@@ -369,6 +408,7 @@ int main(void) {
     test_orders_identical();
     test_blur();
     test_extremes();
+    test_thesis_physical();
     printf("core: %d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }
