@@ -71,5 +71,13 @@ void cv_order_slab(const cv_keys *t, uint32_t *order, uint32_t *counts);
 
 #define CV_RADIX_BITS 11
 #define CV_RADIX_BUCKETS (1u << CV_RADIX_BITS)
+/* From this many voxels on, radix sorts 24-bit keys in two 12-bit passes. */
+#define CV_RADIX_LARGE (1u << 20)
+
+/* Entries of the counts table in the work buffer: radix histograms or slab counts. */
+static inline uint64_t cv_count_entries(uint32_t n, uint64_t axes) {
+    uint64_t radix = n >= CV_RADIX_LARGE ? 2u * 4096u : 3u * CV_RADIX_BUCKETS;
+    return axes + 2 > radix ? axes + 2 : radix;
+}
 
 #endif

@@ -89,7 +89,7 @@ static uint64_t work_bytes_u64(int32_t nx, int32_t ny, int32_t nz) {
     uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return 0;
     uint64_t axes = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz;
-    uint64_t counts = axes + 2 > 3 * CV_RADIX_BUCKETS ? axes + 2 : 3 * CV_RADIX_BUCKETS;
+    uint64_t counts = cv_count_entries(n, axes);
     return ((4 * (uint64_t)n + 7) & ~(uint64_t)7) + 8 * axes + 4 * counts;
 }
 

@@ -259,12 +259,14 @@ static void test_orders_identical(void) {
         {0, 0, 50, 0}, {0, 40, 30, 10}, {0, 1.01, 0, 0}, {0, 0.1, 0.2, -0.05}, {0, 1e9, 1e9 * 0.7, -1e9 * 0.2},
         {0, 0, 0, 0}, {1, 0, 0, 1}, {1, 1, 1, 1}, {1, 0.31, -0.53, 0.79},
     };
-    const int dims[][3] = {{32, 32, 32}, {17, 5, 23}, {1, 1, 64}, {64, 1, 1}, {200, 3, 7}};
+    /* 128x128x64 = 2^20 voxels takes the radix sort's large-grid path (24-bit keys). */
+    const int dims[][3] = {{32, 32, 32}, {17, 5, 23}, {1, 1, 64}, {64, 1, 1}, {200, 3, 7}, {128, 128, 64}};
     for (size_t d = 0; d < sizeof dims / sizeof dims[0]; d++) {
         grid g = grid_new(dims[d][0], dims[d][1], dims[d][2]);
         for (uint32_t q = 0; q < g.n; q++) g.rho[q] = rnd() < 0.3 ? 0.0f : (float)rnd();
         float *T0 = malloc(4 * g.n), *I0 = malloc(4 * g.n);
         for (size_t l = 0; l < sizeof lights / sizeof lights[0]; l++) {
+            if (g.n > 100000 && l % 3) continue; /* the large grid: three lights are enough */
             shade(&g, (int)lights[l][0], lights[l][1], lights[l][2], lights[l][3], CV_ORDER_QUICK);
             memcpy(T0, g.T, 4 * g.n);
             memcpy(I0, g.I, 4 * g.n);
