@@ -8,3 +8,9 @@ export const WASM_ONLY = ['alloc_wasm.c'];
 export const CORE_HEADERS = ['cloudview.h', 'internal.h'];
 /** Strict C11, no FMA contraction (wasm has none, so native rounds the same way). */
 export const C_FLAGS = ['-std=c11', '-O3', '-ffp-contract=off', '-Wall', '-Wextra', '-Werror'];
+
+// ---- exact reference transmittance and empty-space bricks (wasm/exact.c, wasm/bricks.c) ----
+CORE_SOURCES.push('bricks.c', 'exact.c');
+
+// ---- physical model: O(n) transmittance sweep (wasm/physical.c) ----
+CORE_SOURCES.push('physical.c');

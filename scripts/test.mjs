@@ -23,6 +23,14 @@ const c = spawnSync(buildNative('tests/c/test_core.c', 'test_core'), [], { stdio
 if (c.status !== 0) failed = true;
 const r = spawnSync(buildNative('tests/c/test_render.c', 'test_render'), [], { stdio: 'inherit' });
 if (r.status !== 0) failed = true;
+// exact reference transmittance and bricks (wasm/exact.c, wasm/bricks.c)
+const ex = spawnSync(buildNative('tests/c/test_exact.c', 'test_exact'), [], { stdio: 'inherit' });
+if (ex.status !== 0) failed = true;
+// physical model (wasm/physical.c): tests/c/test_physical.c
+{
+  const ph = spawnSync(buildNative('tests/c/test_physical.c', 'test_physical'), [], { stdio: 'inherit' });
+  if (ph.status !== 0) failed = true;
+}
 
 const files = walk(join(root, 'tests')).map((f) => relative(root, f));
 const only = process.argv.slice(2);

@@ -59,6 +59,10 @@ CV_API(cv_voxel_count) uint32_t cv_voxel_count(int32_t nx, int32_t ny, int32_t n
 CV_API(cv_sanitize)
 int32_t cv_sanitize(float *density, uint32_t n, uint32_t *replaced, uint32_t *clamped);
 
+/* The memory-bandwidth floor of a light model: reads density once and writes one float per
+ * voxel (out = 1 - density / 2). The benchmark reports each model's time as a multiple of it. */
+CV_API(cv_bandwidth_floor) int32_t cv_bandwidth_floor(const float *density, uint32_t n, float *out);
+
 /* Bytes of caller-owned work memory cv_shade_thesis needs (processing order + small tables),
  * or 0 when the dimensions are invalid. About 4 bytes per voxel. */
 CV_API(cv_thesis_work_bytes)
@@ -142,6 +146,163 @@ enum {
 CV_API(cv_render)
 int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
                   const double *view, int32_t width, int32_t height, float *rgb_out);
+
+/* ---- Physically based radiance (render.c, cv_render_physical) ---------------------------
+ * Single scattering plus an octave approximation of multiple scattering (Wrenninge 2013,
+ * "Oz: the great and volumetric"; Hillaire 2016), over the same camera, sample positions and
+ * empty-space skipping as cv_render. Everything is linear radiance (no tone mapping).
+ *
+ * Medium: extinction sigma_t(x) = sigma_t rho(x) (sigma_t per unit density per world unit;
+ * the grid's longest side is 2 world units), scattering albedo sigma_t(x). Phase function:
+ * Henyey-Greenstein p(cos, g) = (1 - g^2) / (4 pi (1 + g^2 - 2 g cos)^1.5), with cos the dot
+ * product of the direction the light travels (-u for a sun toward u, (x - L) / |x - L| for a
+ * point light at L; cos = 0 at x = L) and the direction from the sample toward the camera.
+ * Light at x: a sun gives irradiance E on a plane facing it; a point light of radiant
+ * intensity I gives E(x) = I / max(|x - L|^2, CV_MEDIUM_MIN_R2). T(x), the light's
+ * transmittance to x, is the renderer's second input (per voxel, e.g. from cv_shade_thesis's
+ * transmittance output or a physical model's); the renderer does not march toward the light.
+ *
+ * Per sample t_m = (m + j) ds (as cv_render): rho and T trilinear (clamp(v, 0, 1), NaN -> 0),
+ *   dtau  = sigma_t rho ds,   alpha = 1 - exp(-dtau)
+ *   P     = sum_{i=0}^{N-1} b^i T^(c^i) p(cos, g a^i)   (N = octaves when ms = 1, else 1)
+ *   S     = albedo (E(x) P + A T^q)                     (A: sky radiance; q: its occlusion)
+ *   C    += Tv alpha S;  Tv *= 1 - alpha;  stop once Tv < 0.005
+ * Pixel = C * colour * intensity (view[12..15]) + Tv * background (view[16..18]), where
+ * x^0 = 1 also for x = 0. With ms = 0 and A = 0 this is the single-scattering solution of the
+ * discretised medium. The octave terms i >= 1 brighten the shadowed interior as multiple
+ * scattering does: T^(c^i) > T, and a flatter phase function. The ambient term is isotropic
+ * sky light scattered once, attenuated by T^q (q = 0: unoccluded, so with E = 0 the pixel is
+ * albedo A (1 - Tv) exactly).
+ *
+ * The medium array, CV_MEDIUM_DOUBLES = 15 doubles (defaults in src/core/cloudview.ts):
+ *   [0]      light kind: CV_LIGHT_POINT or CV_LIGHT_DIRECTIONAL       (else CV_ERR_KIND)
+ *   [1..3]   point: position (|coordinates| <= 1e9); sun: direction toward it, not zero
+ *                                                                      (else CV_ERR_LIGHT)
+ *   [4]      sigma_t in [0, 1e6], per unit density per world unit; default 30
+ *   [5]      albedo in [0, 1]; default 0.9
+ *   [6]      g in (-1, 1), HG asymmetry; default 0.6
+ *   [7]      sun: irradiance E; point: radiant intensity I; in [0, 1e30]; default E = 3,
+ *            I = 3 * 50^2 (a point light 50 units away matches the sun)
+ *   [8]      ms: 0 single scattering only, 1 the octave sum; default 1
+ *   [9]      octaves N: an integer in [1, CV_MEDIUM_MAX_OCTAVES]; default 4 (used when ms = 1)
+ *   [10]     a in [0, 1]: octave i's phase asymmetry is g a^i; default 0.5
+ *   [11]     b in [0, 1]: octave i's energy weight b^i; default 0.5
+ *   [12]     c in [0, 1]: octave i sees T^(c^i); default 0.5
+ *   [13]     A, sky radiance, in [0, 1e30]; default 0.15
+ *   [14]     q in [0, 64], the ambient occlusion exponent (T^q; 0 unoccluded); default 0.5
+ * Any other non-finite or out-of-range value gives CV_ERR_MEDIUM. */
+enum {
+    CV_ERR_MEDIUM = -16 /* a medium value is not finite or out of range (see CV_MEDIUM_DOUBLES) */
+};
+#define CV_MEDIUM_DOUBLES 15
+#define CV_MEDIUM_MAX_OCTAVES 8
+#define CV_MEDIUM_MIN_R2 1e-4   /* point light: E(x) = I / max(r^2, this) (r >= 0.01 units) */
+
+/* Renders a width x height image of linear radiance.
+ *   density, transmittance  n = nx*ny*nz floats each (x fastest), read as clamp(v, 0, 1)
+ *   view     CV_VIEW_DOUBLES doubles, as for cv_render (slot 15, intensity, scales the colour)
+ *   medium   CV_MEDIUM_DOUBLES doubles, as above
+ *   rgb_out  3 * width * height floats out, rows from the top
+ * No allocation. Returns CV_OK, CV_ERR_NULL, CV_ERR_DIMS, CV_ERR_VIEW, CV_ERR_IMAGE, CV_ERR_KIND,
+ * CV_ERR_LIGHT or CV_ERR_MEDIUM (nothing is written on error). */
+CV_API(cv_render_physical)
+int32_t cv_render_physical(const float *density, const float *transmittance, int32_t nx,
+                           int32_t ny, int32_t nz, const double *view, const double *medium,
+                           int32_t width, int32_t height, float *rgb_out);
+
+/* The Henyey-Greenstein phase function p(cos, g) above (per steradian); exposed for tests.
+ * NaN when |g| >= 1 or an argument is not finite. */
+CV_API(cv_phase_hg) double cv_phase_hg(double cos_theta, double g);
+
+/* ---- Exact reference transmittance and empty-space bricks (exact.c, bricks.c) ------------
+ * Medium: sigma_t(x) = sigma_t rho(x) (Mitsuba 3 style; sigma_t per unit density per world
+ * unit), rho trilinear between voxel centres, clamp-to-edge inside the box [-e, e] (GL LINEAR +
+ * CLAMP_TO_EDGE) and 0 outside it, each voxel read as clamp(v, 0, 1) (NaN -> 0).
+ *
+ * Bricks: blocks of CV_BRICK^3 voxels, brick b = bx + bnx (by + bny bz), bnx = ceil(nx / 8),
+ * covering voxels [8 bx, 8 bx + 7] x ... A brick is non-empty (1) when any voxel in it or
+ * within one voxel of it (the trilinear reach) has rho > 0, so rho is exactly 0 everywhere in
+ * an empty (0) brick's region. Built once per grid; models that take bricks (NULL = none)
+ * skip empty ones at no cost and with no change to their results. */
+#define CV_BRICK 8
+
+/* ceil(nx/8) * ceil(ny/8) * ceil(nz/8), or 0 for invalid dimensions. */
+CV_API(cv_brick_count) uint32_t cv_brick_count(int32_t nx, int32_t ny, int32_t nz);
+
+/* Fills bricks[cv_brick_count()] with 1 (non-empty) or 0 (empty) as above; bbox6 (may be NULL)
+ * gets the inclusive voxel bounding box i0, j0, k0, i1, j1, k1 of the voxels with rho > 0, or
+ * six -1 when there are none. Returns CV_OK, CV_ERR_NULL or CV_ERR_DIMS. */
+CV_API(cv_build_bricks)
+int32_t cv_build_bricks(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                        uint8_t *bricks, int32_t *bbox6);
+
+#define CV_EXACT_MAX_SIGMA 1e6  /* sigma_t in [0, this] */
+#define CV_EXACT_MIN_STEP 1e-3  /* step_h in [this, 1] */
+
+/* The exact (reference) model: T_K = exp(-sigma_t * integral of rho ds) along the segment from
+ * voxel centre K to the light: to L for a point light (a light inside the box integrates only up
+ * to L; outside the box rho = 0), to the box exit along u for a sun (CV_LIGHT_DIRECTIONAL,
+ * (lx, ly, lz) toward the light, normalised here). Marched in double precision with step
+ * s = step_h * h from K, rho at each step's midpoint, the last step shortened to end exactly at
+ * the segment's end. Samples never move: with bricks, whole runs of samples in empty bricks
+ * are skipped, which changes no result (tested).
+ *   density        n = nx*ny*nz floats
+ *   sigma_t        in [0, CV_EXACT_MAX_SIGMA], finite (else CV_ERR_PARAM)
+ *   step_h         in [CV_EXACT_MIN_STEP, 1], step in voxels; 0.25 is typical (else CV_ERR_PARAM)
+ *   bricks         cv_build_bricks() output for this grid, or NULL (no skipping)
+ *   voxels, count  NULL: every voxel, transmittance gets n values in index order; else the
+ *                  count voxel indices listed (each < n, else CV_ERR_PARAM), and transmittance
+ *                  gets count values in that order
+ *   transmittance  out, in [0, 1], always finite (a point light exactly at K gives 1)
+ * No allocation. Returns CV_OK, CV_ERR_NULL, CV_ERR_DIMS, CV_ERR_KIND, CV_ERR_LIGHT (not
+ * finite, or a zero sun direction) or CV_ERR_PARAM; nothing is written on error. */
+CV_API(cv_shade_exact)
+int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                       int32_t light_kind, double lx, double ly, double lz, double sigma_t,
+                       double step_h, const uint8_t *bricks, const uint32_t *voxels,
+                       uint32_t count, float *transmittance);
+/* ---- end of exact / bricks ------------------------------------------------------------ */
+
+/* ---- Physical model (physical.c) ---------------------------------------------------------
+ * T_K = exp(-sigma_t * integral of rho ds) along the segment from voxel centre K to the light
+ * (to L for a point light, to the box exit along u for a sun), with the medium of the exact
+ * model above (sigma_t per unit density per world unit; rho trilinear, clamp-to-edge inside the
+ * box, 0 outside), computed in O(n) by a sweep away from the light: slabs perpendicular to the
+ * dominant axis a of the direction w toward the light (for a point light, per voxel: up to six
+ * pyramids with apex L). A voxel's ray meets the previous slab's plane after len = h |w| / |w_a|
+ * at E; with V the four voxel centres around E and w_V their bilinear weights,
+ *   T_K = sum_V w_V T_V exp(-sigma_t len (rho_K + rho_V) / 2)   (T = 1, rho = 0 outside the grid)
+ * (the trapezoid rule along each path K -> V). A voxel whose ray reaches L within one slab gets
+ * exp(-sigma_t |L - K| (rho_K + rho(L)) / 2). Second order along rays, first order across them
+ * (the bilinear mix diffuses shadow edges by ~1 voxel); exact for rho piecewise linear along an
+ * axis-aligned sun. Details: wasm/physical.c.
+ *   density        n = nx*ny*nz floats, read as clamp(v, 0, 1) (NaN -> 0)
+ *   light_kind     CV_LIGHT_POINT ((lx, ly, lz) the position, |coordinates| <= 1e150) or
+ *                  CV_LIGHT_DIRECTIONAL ((lx, ly, lz) toward the light, not zero); else
+ *                  CV_ERR_KIND / CV_ERR_LIGHT
+ *   sigma_t        in [0, CV_PHYSICAL_MAX_SIGMA], finite (else CV_ERR_PARAM)
+ *   bricks         cv_build_bricks() output or NULL; accepted and ignored (an empty voxel costs
+ *                  the sweep one interpolation and no exp, about what checking a brick would)
+ *   transmittance  n floats out, in [0, 1], finite for every input (below 1e-30 stored as 0)
+ *   work           cv_physical_work_bytes() bytes, 4-byte aligned (NULL allowed when that is 0)
+ * Peak memory: density + transmittance + work <= 12 bytes per voxel plus 16 bytes per slab of
+ * one axis (work: for a sun two x-y planes, for a point light two slabs per pyramid axis, 16
+ * gathered x slabs, per-slab rectangles). No allocation. Returns CV_OK, CV_ERR_NULL,
+ * CV_ERR_DIMS, CV_ERR_KIND, CV_ERR_LIGHT, CV_ERR_PARAM or CV_ERR_WORK; nothing is written on
+ * error. */
+#define CV_PHYSICAL_MAX_SIGMA 1e6
+
+/* Bytes of work memory cv_shade_physical needs (either light kind), or 0 for invalid
+ * dimensions. At most 4 bytes per voxel plus 16 bytes per slab of one axis. */
+CV_API(cv_physical_work_bytes)
+size_t cv_physical_work_bytes(int32_t nx, int32_t ny, int32_t nz);
+
+CV_API(cv_shade_physical)
+int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+                          int32_t light_kind, double lx, double ly, double lz, double sigma_t,
+                          const uint8_t *bricks, float *transmittance, void *work,
+                          size_t work_bytes);
+/* ---- end of physical model ---------------------------------------------------------------- */
 
 #ifdef __cplusplus
 }

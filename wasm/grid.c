@@ -27,3 +27,10 @@ int32_t cv_sanitize(float *density, uint32_t n, uint32_t *replaced, uint32_t *cl
     if (clamped) *clamped = outside;
     return CV_OK;
 }
+
+int32_t cv_bandwidth_floor(const float *density, uint32_t n, float *out) {
+    if (n && (!density || !out)) return CV_ERR_NULL;
+    /* One read and one write per voxel: what any light model must at least cost. */
+    for (uint32_t i = 0; i < n; i++) out[i] = 1.0f - 0.5f * density[i];
+    return CV_OK;
+}

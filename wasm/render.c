@@ -251,3 +251,188 @@ int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t 
     }
     return CV_OK;
 }
+
+/* ---- Physically based radiance: cv_render_physical (model in cloudview.h) --------------
+ * The same camera, sample positions and sub-box skipping as cv_render; only the per-sample
+ * optics differ: Beer-Lambert opacity 1 - exp(-sigma_t rho ds) and an in-scattered source
+ * built from the light's transmittance T (second input), the HG phase function and the
+ * octave sum. src/render/shaders.ts (PHYSICAL_FRAGMENT_SHADER) mirrors this in float. */
+
+#define CV_RADIANCE_STOP 0.005    /* early termination: view transmittance below this */
+#define CV_MEDIUM_MAX_VALUE 1e30  /* E, I and A bound: keeps every product finite */
+#define CV_INV_4PI 0.079577471545947667884
+
+double cv_phase_hg(double cos_theta, double g) {
+    if (!isfinite(cos_theta) || !(fabs(g) < 1.0)) return NAN;
+    double x = 1.0 + g * g - 2.0 * g * cos_theta;
+    return (1.0 - g * g) * CV_INV_4PI / (x * sqrt(x));
+}
+
+typedef struct {
+    int point;            /* 1: point light at pos; 0: sun, light travels along travel */
+    vec3 pos, travel;
+    double sigma_t, albedo, power, ambient, ao;
+    int32_t octaves;
+    /* Octave i: weight b^i, exponent c^i, and HG as k1 / (k2 - k3 cos)^1.5 with g_i = g a^i. */
+    double w[CV_MEDIUM_MAX_OCTAVES], e[CV_MEDIUM_MAX_OCTAVES];
+    double k1[CV_MEDIUM_MAX_OCTAVES], k2[CV_MEDIUM_MAX_OCTAVES], k3[CV_MEDIUM_MAX_OCTAVES];
+} medium_t;
+
+/* x^y for x in [0, 1], y >= 0, with x^0 = 1 (also for x = 0) and 0^y = 0 otherwise. */
+static inline double pow01(double x, double y) {
+    if (y == 0.0) return 1.0;
+    return x > 0.0 ? pow(x, y) : 0.0;
+}
+
+static int in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }
+
+static int32_t make_medium(const double *m, medium_t *md) {
+    if (!(m[0] == CV_LIGHT_POINT || m[0] == CV_LIGHT_DIRECTIONAL)) return CV_ERR_KIND;
+    for (int i = 1; i < 4; i++) {
+        if (!isfinite(m[i])) return CV_ERR_LIGHT;
+    }
+    for (int i = 4; i < CV_MEDIUM_DOUBLES; i++) {
+        if (!isfinite(m[i])) return CV_ERR_MEDIUM;
+    }
+    md->point = m[0] == CV_LIGHT_POINT;
+    md->pos = v3(m[1], m[2], m[3]);
+    if (md->point) {
+        for (int i = 1; i < 4; i++) {
+            if (fabs(m[i]) > CV_RENDER_MAX_COORD) return CV_ERR_LIGHT;
+        }
+        md->travel = v3(0.0, 0.0, 0.0);
+    } else {
+        vec3 u;
+        if (!v3_normalize(md->pos, &u)) return CV_ERR_LIGHT;
+        md->travel = v3_scale(u, -1.0);
+    }
+    const double sigma_t = m[4], albedo = m[5], g = m[6], power = m[7], ms = m[8], octaves = m[9];
+    const double a = m[10], b = m[11], c = m[12], ambient = m[13], ao = m[14];
+    if (!in_range(sigma_t, 0.0, 1e6) || !in_range(albedo, 0.0, 1.0) || !(fabs(g) < 1.0) ||
+        !in_range(power, 0.0, CV_MEDIUM_MAX_VALUE) || !(ms == 0.0 || ms == 1.0) ||
+        !in_range(octaves, 1.0, CV_MEDIUM_MAX_OCTAVES) || floor(octaves) != octaves ||
+        !in_range(a, 0.0, 1.0) || !in_range(b, 0.0, 1.0) || !in_range(c, 0.0, 1.0) ||
+        !in_range(ambient, 0.0, CV_MEDIUM_MAX_VALUE) || !in_range(ao, 0.0, 64.0)) {
+        return CV_ERR_MEDIUM;
+    }
+    md->sigma_t = sigma_t;
+    md->albedo = albedo;
+    md->power = power;
+    md->ambient = ambient;
+    md->ao = ao;
+    md->octaves = ms == 1.0 ? (int32_t)octaves : 1;
+    double wi = 1.0, ei = 1.0, gi = g;
+    for (int32_t i = 0; i < md->octaves; i++) {
+        md->w[i] = wi;
+        md->e[i] = ei;
+        md->k1[i] = (1.0 - gi * gi) * CV_INV_4PI;
+        md->k2[i] = 1.0 + gi * gi;
+        md->k3[i] = 2.0 * gi;
+        wi *= b;
+        ei *= c;
+        gi *= a;
+    }
+    return CV_OK;
+}
+
+/* The in-scattered radiance S at world point x for a ray along d, light transmittance T. */
+static inline double source(const medium_t *md, vec3 x, vec3 d, double T) {
+    double E, cos_t;
+    if (md->point) {
+        vec3 r = v3_sub(x, md->pos);
+        double r2 = v3_dot(r, r), len = sqrt(r2);
+        E = md->power / (r2 > CV_MEDIUM_MIN_R2 ? r2 : CV_MEDIUM_MIN_R2);
+        /* toward the camera is -d */
+        cos_t = len > 0.0 ? -v3_dot(r, d) / len : 0.0;
+    } else {
+        E = md->power;
+        cos_t = -v3_dot(md->travel, d);
+    }
+    double P = 0.0;
+    for (int32_t i = 0; i < md->octaves; i++) {
+        double q = md->k2[i] - md->k3[i] * cos_t;
+        P += md->w[i] * pow01(T, md->e[i]) * (md->k1[i] / (q * sqrt(q)));
+    }
+    return md->albedo * (E * P + md->ambient * pow01(T, md->ao));
+}
+
+static void march_physical(const volume *vol, const camera *cam, const medium_t *md, vec3 d,
+                           float *out) {
+    double Tv = 1.0, C = 0.0; /* C: radiance before the light colour */
+    double t0, t1;
+    if (!vol->empty && md->sigma_t > 0.0 && intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) {
+        const double ds = cam->ds, j = cam->jitter;
+        double m = ceil(t0 / ds - j);
+        if (m < 0.0) m = 0.0;
+        for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
+            double t = (m + j) * ds;
+            if (t < t0) continue; /* ceil() rounded down: at most one step */
+            if (t > t1) break;
+            count++;
+            vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
+            double u = (x.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
+            double v = (x.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
+            double w = (x.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
+            int32_t i0, i1, j0, j1, k0, k1;
+            double fx, fy, fz;
+            texel(u, vol->nx, &i0, &i1, &fx);
+            texel(v, vol->ny, &j0, &j1, &fy);
+            texel(w, vol->nz, &k0, &k1, &fz);
+            uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
+            uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
+            uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
+            const uint32_t c[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
+                                   x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
+            double rho = trilinear(vol->rho, c, fx, fy, fz);
+            if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
+            double keep = exp(-md->sigma_t * rho * ds); /* 1 - alpha */
+            double T = trilinear(vol->light, c, fx, fy, fz);
+            C += Tv * (1.0 - keep) * source(md, x, d, T);
+            Tv *= keep;
+            if (Tv < CV_RADIANCE_STOP) break;
+        }
+    }
+    out[0] = (float)(C * cam->col[0] + Tv * cam->bg[0]);
+    out[1] = (float)(C * cam->col[1] + Tv * cam->bg[1]);
+    out[2] = (float)(C * cam->col[2] + Tv * cam->bg[2]);
+}
+
+int32_t cv_render_physical(const float *density, const float *transmittance, int32_t nx,
+                           int32_t ny, int32_t nz, const double *view, const double *medium,
+                           int32_t width, int32_t height, float *rgb_out) {
+    if (!density || !transmittance || !view || !medium || !rgb_out) return CV_ERR_NULL;
+    uint32_t n = cv_voxel_count(nx, ny, nz);
+    if (!n) return CV_ERR_DIMS;
+    if (width < 1 || height < 1 || (int64_t)width * (int64_t)height > CV_RENDER_MAX_PIXELS) {
+        return CV_ERR_IMAGE;
+    }
+    int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
+    const double h = 2.0 / (double)nmax;
+    volume vol;
+    vol.rho = density;
+    vol.light = transmittance;
+    vol.nx = nx; vol.ny = ny; vol.nz = nz;
+    vol.nxy = (uint32_t)nx * (uint32_t)ny;
+    vol.e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
+    vol.inv2e = v3(1.0 / (2.0 * vol.e.x), 1.0 / (2.0 * vol.e.y), 1.0 / (2.0 * vol.e.z));
+    camera cam = {0};
+    int32_t err = make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol.e, vol.e)), h, &cam);
+    if (err) return err;
+    medium_t md;
+    err = make_medium(medium, &md);
+    if (err) return err;
+    find_sub_box(&vol, h);
+
+    for (int32_t py = 0; py < height; py++) {
+        double sy = (1.0 - 2.0 * ((double)py + 0.5) / (double)height) * cam.tan_half * cam.aspect;
+        for (int32_t px = 0; px < width; px++) {
+            double sx = (2.0 * ((double)px + 0.5) / (double)width - 1.0) * cam.tan_half;
+            vec3 d = v3(cam.f.x + sx * cam.r.x + sy * cam.v.x,
+                        cam.f.y + sx * cam.r.y + sy * cam.v.y,
+                        cam.f.z + sx * cam.r.z + sy * cam.v.z);
+            d = v3_scale(d, 1.0 / sqrt(v3_dot(d, d)));
+            march_physical(&vol, &cam, &md, d, rgb_out + 3 * ((size_t)py * (size_t)width + (size_t)px));
+        }
+    }
+    return CV_OK;
+}

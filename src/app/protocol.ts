@@ -1,6 +1,7 @@
 // Messages between a view (main thread) and its shading worker.
 import type { Light, Order } from '../core/cloudview.js';
 import type { TransferFunction } from './transfer.js';
+import type { Model } from './state.js';
 
 export type LoadSource =
   | { kind: 'bytes'; bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string }
@@ -9,7 +10,8 @@ export type LoadSource =
 
 export type ToWorker =
   | { type: 'load'; id: number; source: LoadSource }
-  | { type: 'shade'; id: number; tf: TransferFunction; light: Light; order: Order; half: boolean };
+  | { type: 'shade'; id: number; tf: TransferFunction; light: Light; order: Order; half: boolean;
+      model: Model; sigmaT: number };
 
 export interface LoadedInfo {
   name: string;
@@ -29,5 +31,7 @@ export interface LoadedInfo {
 
 export type FromWorker =
   | { type: 'loaded'; id: number; info: LoadedInfo }
-  | { type: 'shaded'; id: number; dims: [number, number, number]; rg8: Uint8Array; ms: number; half: boolean; replaced: number }
+  | { type: 'shaded'; id: number; dims: [number, number, number];
+      /** RG8 (density, light fraction) for the thesis model; RG16F bits (density, T) otherwise. */
+      texels: Uint8Array | Uint16Array; ms: number; half: boolean; replaced: number; model: Model }
   | { type: 'error'; id: number; message: string };

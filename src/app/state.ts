@@ -8,8 +8,8 @@ import type { Vec3 } from '../render/camera.js';
 
 export type UpAxis = 'z' | 'y';
 export type Slices = 'thesis' | 'auto' | number;
-export const MODELS = ['thesis'] as const;
-export type Model = (typeof MODELS)[number];
+import { MODELS, type Model } from '../core/models.js';
+export { MODELS, type Model };
 
 export interface ViewState {
   /** A URL (relative to the page, or http/https), or sample:ID; null for a dropped file. */
@@ -27,6 +27,15 @@ export interface ViewState {
   lod: boolean;
   /** Ray sample offset in [0, 1), or -1 for per-pixel jitter (the default). */
   jitter: number;
+  /** Physical models: extinction per unit density per world unit (shading and rendering). */
+  sigmaT: number;
+  /** Physical models, render-time only: albedo, Henyey-Greenstein g, multiple scattering,
+   * sky radiance, tone-map exposure. */
+  albedo: number;
+  g: number;
+  ms: boolean;
+  ambient: number;
+  exposure: number;
   tf: TransferFunction;
   time: number;
 }
@@ -40,11 +49,17 @@ export const DEFAULT_STATE: ViewState = {
   target: [0, 0, 0],
   up: 'z',
   fov: 50,
-  model: 'thesis',
+  model: 'physical',
   order: 'radix',
   slices: 'auto',
   lod: true,
   jitter: -1,
+  sigmaT: 30,
+  albedo: 0.9,
+  g: 0.6,
+  ms: true,
+  ambient: 0.15,
+  exposure: 1.5,
   tf: DEFAULT_TF,
   time: 0,
 };
@@ -149,6 +164,15 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
         case 'jitter':
           state.jitter = value === '-1' ? -1 : number(value, 0, 0.999999, 'jitter');
           break;
+        case 'sigma-t': state.sigmaT = number(value, 0, 1e4, 'sigma-t'); break;
+        case 'albedo': state.albedo = number(value, 0, 1, 'albedo'); break;
+        case 'g': state.g = number(value, -0.99, 0.99, 'g'); break;
+        case 'ms':
+          if (value !== '0' && value !== '1') throw new Error('ms: expected 0 or 1');
+          state.ms = value === '1';
+          break;
+        case 'ambient': state.ambient = number(value, 0, 100, 'ambient'); break;
+        case 'exposure': state.exposure = number(value, 0.01, 100, 'exposure'); break;
         case 'tf': state.tf = parseTransfer(value); break;
         case 'time': state.time = Math.round(number(value, 0, 1e6, 'time')); break;
         default: throw new Error(`unknown parameter "${key.slice(0, 40)}"`);
@@ -177,6 +201,8 @@ export function formatFragment(s: ViewState): string {
     ['target', v3(s.target)], ['up', s.up], ['fov', num(s.fov)], ['model', s.model], ['order', s.order],
     ['slices', String(s.slices)], ['lod', s.lod ? '1' : '0'], ['tf', formatTransfer(s.tf)], ['time', String(s.time)]);
   if (s.jitter !== -1) parts.push(['jitter', num(s.jitter)]);
+  parts.push(['sigma-t', num(s.sigmaT)], ['albedo', num(s.albedo)], ['g', num(s.g)], ['ms', s.ms ? '1' : '0'],
+    ['ambient', num(s.ambient)], ['exposure', num(s.exposure)]);
   // Keep ',', ';' and ':' readable: they are legal in a fragment.
   const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');
   return parts.map(([k, v]) => `${k}=${enc(v)}`).join('&');

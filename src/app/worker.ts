@@ -7,8 +7,9 @@ import { gridStats } from '../formats/grid.js';
 import { proceduralCloud } from '../formats/procedural.js';
 import { parseTypeOption } from '../formats/raw.js';
 import { applyTransfer, formatTransfer, histogram } from './transfer.js';
-import { packRG8 } from '../render/volume-texture.js';
+import { packRG8, packRG16F } from '../render/volume-texture.js';
 import { downsample2 } from './downsample.js';
+import { shadeModel } from '../core/models.js';
 import type { FromWorker, ToWorker } from './protocol.js';
 
 let corePromise: Promise<Core> | null = null;
@@ -25,7 +26,8 @@ function core(): Promise<Core> {
 
 interface Loaded { dims: [number, number, number]; data: Float32Array }
 let grid: Loaded | null = null;
-let cache: { tf: string; full: Float32Array; half: { dims: [number, number, number]; data: Float32Array } | null } | null = null;
+let cache: { tf: string; full: Float32Array; half: { dims: [number, number, number]; data: Float32Array } | null;
+  fullBricks?: Uint8Array; halfBricks?: Uint8Array } | null = null;
 
 const post = (m: FromWorker, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
 
@@ -65,9 +67,13 @@ async function shade(msg: Extract<ToWorker, { type: 'shade' }>): Promise<void> {
   }
   const copy = density.slice();
   const { replaced } = c.sanitize(copy);
-  const r = c.shadeThesis(copy, dims, msg.light, msg.order);
-  const rg8 = packRG8(copy, r.intensity);
-  post({ type: 'shaded', id: msg.id, dims, rg8, ms: r.ms, half: msg.half, replaced }, [rg8.buffer]);
+  // Bricks (empty space) depend on the densities only: built once per transfer function.
+  const bricksKey = msg.half ? 'halfBricks' : 'fullBricks';
+  if (msg.model !== 'thesis' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
+  const r = shadeModel(c, msg.model, copy, dims, msg.light, { order: msg.order, sigmaT: msg.sigmaT, stepH: 0.5, bricks: cache[bricksKey] });
+  const texels = msg.model === 'thesis' ? packRG8(copy, r.intensity!) : packRG16F(copy, r.transmittance);
+  const ms = r.ms;
+  post({ type: 'shaded', id: msg.id, dims, texels, ms, half: msg.half, replaced, model: msg.model }, [texels.buffer]);
 }
 
 self.onmessage = (e: MessageEvent<ToWorker>) => {

@@ -14,8 +14,12 @@ export const USAGE = `usage:
   cloudview render FILE (--light X,Y,Z | --sun X,Y,Z) --camera EX,EY,EZ -o OUT.png|OUT.pfm
                   [--target X,Y,Z (0,0,0)] [--up X,Y,Z (0,0,1)] [--fov DEG (50)] [--size WxH (512x512)]
                   [--slices N (100)] [--jitter J (0.5)] [--color R,G,B (1,1,1)] [--intensity X (1)]
-                  [--background R,G,B (0,0,0)] [--no-quantize] [--model thesis] [--order quick|radix|slab]
-                  [--json] [--dims ... --type ...]
+                  [--background R,G,B (0,0,0)] [--no-quantize] [--model thesis|physical|exact]
+                  [--order quick|radix|slab (thesis)] [--json] [--dims ... --type ...]
+                  physical|exact (linear radiance; .png tone-mapped 1 - exp(-exposure L), sRGB):
+                  [--irradiance E (3, --sun) | --intensity I (7500, --light)] [--sigma-t S (30)]
+                  [--albedo A (0.9)] [--g G (0.6)] [--ms 0|1 (1)] [--octaves N (4)] [--ambient A (0.15)]
+                  [--ambient-occlusion Q (0.5)] [--exposure X (1)]
   cloudview bench [--quick] [--sizes 64,128] [--repeats N] [--out DIR]
 
 FILE is NRRD (.nrrd, raw or gzip; uchar, ushort, float; either endianness) or raw with --dims and --type.

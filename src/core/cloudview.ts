@@ -26,6 +26,7 @@ const ERRORS: Record<number, string> = {
   [-9]: 'CV_ERR_PARAM: a model parameter (sigma_t, step, ...) is not finite or out of range',
   [-7]: 'CV_ERR_VIEW: a view value is not finite or out of range (eye = target, up parallel to the view, fov, slices, jitter, colours)',
   [-8]: 'CV_ERR_IMAGE: width or height < 1, or more than 2^26 pixels',
+  [-16]: 'CV_ERR_MEDIUM: a medium value is not finite or out of range (sigma_t, albedo, g, power, ms, octaves, a/b/c, ambient, occlusion)',
 };
 
 /** An error code returned by the core, with its name and meaning. */
@@ -137,6 +138,20 @@ export class Core {
     return this.exports.cv_thesis_constant();
   }
 
+  /** The memory-bandwidth floor: one read of density and one write per voxel; returns ms. */
+  bandwidthFloor(density: Float32Array): { ms: number } {
+    const n = density.length;
+    const bytes4 = (n * 4 + 15) & ~15;
+    return this.withHeap(2 * bytes4, (ptr) => {
+      this.f32(ptr, n).set(density);
+      const t0 = performance.now();
+      const err = this.exports.cv_bandwidth_floor(ptr, n, ptr + bytes4);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_bandwidth_floor', err);
+      return { ms };
+    });
+  }
+
   /**
    * Renders a width x height image of the volume with the CPU reference renderer (cv_render;
    * the WebGL2 viewer does the same math). density and light are per voxel (x fastest), each
@@ -171,6 +186,174 @@ export class Core {
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_render', err);
       return { rgb: this.f32(pRgb, 3 * pixels).slice(), ms };
+    });
+  }
+
+  // --- physically based radiance (cv_render_physical; model and layout in wasm/cloudview.h) ---
+
+  /**
+   * Renders linear radiance (no tone mapping; see src/render/tonemap.ts for display) with the
+   * CPU reference of the physical path: Beer-Lambert extinction, HG single scattering of the
+   * light with its per-voxel transmittance T (0..1, x fastest: the light reaching each voxel,
+   * from a shading model), the octave multiple-scattering approximation and sky ambient.
+   * The view's light colour times intensity scales the radiance; its background is radiance.
+   */
+  renderPhysical(density: Float32Array, transmittance: Float32Array, dims: readonly [number, number, number],
+    view: RenderView, medium: Medium, width: number, height: number): RenderResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_render_physical', -2);
+    if (density.length !== n || transmittance.length !== n) {
+      throw new Error(`cv_render_physical: density and transmittance need ${n} values for dims ${nx}x${ny}x${nz}, have ${density.length} and ${transmittance.length}`);
+    }
+    if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1 ||
+      width * height > RENDER_MAX_PIXELS) {
+      throw new CoreError('cv_render_physical', -8);
+    }
+    const values = renderViewArray(view);
+    if (values.length !== VIEW_DOUBLES) throw new CoreError('cv_render_physical', -7);
+    const med = mediumArray(medium);
+    const bytes4 = (n * 4 + 15) & ~15;
+    const viewBytes = (VIEW_DOUBLES + MEDIUM_DOUBLES) * 8 + 8;
+    const pixels = width * height;
+    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16, (ptr) => {
+      const pDensity = ptr, pT = ptr + bytes4, pView = (ptr + 2 * bytes4 + 7) & ~7;
+      const pMedium = pView + VIEW_DOUBLES * 8, pRgb = pView + viewBytes;
+      this.f32(pDensity, n).set(density);
+      this.f32(pT, n).set(transmittance);
+      new Float64Array(this.exports.memory.buffer, pView, VIEW_DOUBLES).set(values);
+      new Float64Array(this.exports.memory.buffer, pMedium, MEDIUM_DOUBLES).set(med);
+      const t0 = performance.now();
+      const err = this.exports.cv_render_physical(pDensity, pT, nx, ny, nz, pView, pMedium, width, height, pRgb);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_render_physical', err);
+      return { rgb: this.f32(pRgb, 3 * pixels).slice(), ms };
+    });
+  }
+
+  /** The Henyey-Greenstein phase function (1 - g^2) / (4 pi (1 + g^2 - 2 g cos)^1.5). */
+  phaseHG(cosTheta: number, g: number): number {
+    return this.exports.cv_phase_hg(cosTheta, g);
+  }
+
+  // --- exact reference transmittance and empty-space bricks (cv_build_bricks, cv_shade_exact;
+  // model in wasm/cloudview.h) ---
+
+  /** ceil(nx/8) * ceil(ny/8) * ceil(nz/8): the bricks of a grid (0 for invalid dims). */
+  brickCount(nx: number, ny: number, nz: number): number {
+    return this.exports.cv_brick_count(nx, ny, nz) >>> 0;
+  }
+
+  /**
+   * The empty-space bricks of a grid (8^3 voxels each, x fastest; 1 where a voxel in the brick
+   * or within one voxel of it has density > 0) and the inclusive voxel bounding box
+   * [i0, j0, k0, i1, j1, k1] of the voxels with density > 0 (null when there are none).
+   * Build once per grid and pass to shadeExact.
+   */
+  buildBricks(density: Float32Array, dims: readonly [number, number, number]): BricksResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_build_bricks', -2);
+    if (density.length !== n) {
+      throw new Error(`cv_build_bricks: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
+    }
+    const nb = this.brickCount(nx, ny, nz);
+    const bytes4 = (n * 4 + 15) & ~15;
+    return this.withHeap(bytes4 + 32 + nb + 16, (ptr) => {
+      const pDensity = ptr, pBox = ptr + bytes4, pBricks = pBox + 32;
+      this.f32(pDensity, n).set(density);
+      const err = this.exports.cv_build_bricks(pDensity, nx, ny, nz, pBricks, pBox);
+      if (err) throw new CoreError('cv_build_bricks', err);
+      const box = new Int32Array(this.exports.memory.buffer, pBox, 6);
+      const bbox: BricksResult['bbox'] = box[0] < 0 ? null : [box[0], box[1], box[2], box[3], box[4], box[5]];
+      return { bricks: new Uint8Array(this.exports.memory.buffer, pBricks, nb).slice(), bbox };
+    });
+  }
+
+  /**
+   * The exact reference model: T = exp(-sigmaT * integral of density ds) from each voxel centre
+   * to the light (a point light: up to L; a sun: to the box exit), density trilinear with
+   * clamp-to-edge, marched in steps of stepH voxels (in [0.001, 1]; 0.25 is typical). sigmaT is
+   * per unit density per world unit, in [0, 1e6]. options.bricks (from buildBricks for the same
+   * grid) skips empty space without changing the result; options.voxels restricts the work to
+   * those voxel indices, and transmittance then has one value per listed voxel, in that order.
+   */
+  shadeExact(density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number,
+    stepH: number, options: ExactOptions = {}): ExactResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_shade_exact', -2);
+    if (density.length !== n) {
+      throw new Error(`cv_shade_exact: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
+    }
+    const { bricks, voxels } = options;
+    const nb = this.brickCount(nx, ny, nz);
+    if (bricks && bricks.length !== nb) {
+      throw new Error(`cv_shade_exact: bricks has ${bricks.length} values, dims ${nx}x${ny}x${nz} need ${nb}`);
+    }
+    if (voxels) {
+      for (let c = 0; c < voxels.length; c++) {
+        if (voxels[c] >= n) throw new Error(`cv_shade_exact: voxel index ${voxels[c]} is not below ${n}`);
+      }
+    }
+    const count = voxels ? voxels.length : n;
+    const bytes4 = (n * 4 + 15) & ~15;
+    const bytesB = bricks ? (nb + 15) & ~15 : 0;
+    const bytesV = voxels ? (count * 4 + 15) & ~15 : 0;
+    return this.withHeap(bytes4 + bytesB + bytesV + count * 4 + 16, (ptr) => {
+      const pDensity = ptr, pBricks = ptr + bytes4, pVoxels = pBricks + bytesB, pT = pVoxels + bytesV;
+      this.f32(pDensity, n).set(density);
+      if (bricks) new Uint8Array(this.exports.memory.buffer, pBricks, nb).set(bricks);
+      if (voxels) new Uint32Array(this.exports.memory.buffer, pVoxels, count).set(voxels);
+      const [lx, ly, lz] = light.xyz;
+      const t0 = performance.now();
+      const err = this.exports.cv_shade_exact(pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz, sigmaT,
+        stepH, bricks ? pBricks : 0, voxels ? pVoxels : 0, voxels ? count : 0, pT);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_shade_exact', err);
+      return { transmittance: this.f32(pT, count).slice(), ms };
+    });
+  }
+
+  // --- physical model: O(n) transmittance sweep (cv_shade_physical; model in wasm/cloudview.h) ---
+
+  /** Bytes of work memory cv_shade_physical needs for a grid (0 for invalid dims). */
+  physicalWorkBytes(nx: number, ny: number, nz: number): number {
+    return this.exports.cv_physical_work_bytes(nx, ny, nz) >>> 0;
+  }
+
+  /**
+   * The physical model: T = exp(-sigmaT * integral of density ds) from each voxel centre toward
+   * the light (a point light: up to L; a sun: to the box exit), propagated through the grid in
+   * one O(n) sweep away from the light (slabs across the light direction, bilinear between
+   * voxel centres, trapezoid rule along the ray). sigmaT is per unit density per world unit,
+   * in [0, 1e6]. options.bricks (from buildBricks) is accepted and, by this model, ignored.
+   * peakBytes counts the wasm heap the call uses: density, transmittance and work.
+   */
+  shadePhysical(density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number,
+    options: PhysicalOptions = {}): PhysicalResult {
+    const [nx, ny, nz] = dims;
+    const n = this.voxelCount(nx, ny, nz);
+    if (!n) throw new CoreError('cv_shade_physical', -2);
+    if (density.length !== n) {
+      throw new Error(`cv_shade_physical: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
+    }
+    const { bricks } = options;
+    const work = this.physicalWorkBytes(nx, ny, nz);
+    const bytes4 = (n * 4 + 15) & ~15;
+    const bytesW = (work + 15) & ~15;
+    const bytesB = bricks ? (bricks.length + 15) & ~15 : 0;
+    return this.withHeap(2 * bytes4 + bytesW + bytesB + 16, (ptr) => {
+      const pDensity = ptr, pT = ptr + bytes4, pWork = pT + bytes4, pBricks = pWork + bytesW;
+      this.f32(pDensity, n).set(density);
+      if (bricks) new Uint8Array(this.exports.memory.buffer, pBricks, bricks.length).set(bricks);
+      const [lx, ly, lz] = light.xyz;
+      const t0 = performance.now();
+      const err = this.exports.cv_shade_physical(pDensity, nx, ny, nz, LIGHT_CODE[light.kind] ?? -1, lx, ly, lz,
+        sigmaT, bricks ? pBricks : 0, pT, work ? pWork : 0, work);
+      const ms = performance.now() - t0;
+      if (err) throw new CoreError('cv_shade_physical', err);
+      return { transmittance: this.f32(pT, n).slice(), ms, peakBytes: 2 * bytes4 + bytesW + bytesB };
     });
   }
 }
@@ -241,4 +424,134 @@ export function quantize8(values: Float32Array): Float32Array {
     out[i] = Math.round(c * 255) / 255;
   }
   return out;
+}
+
+// --- physically based radiance: the medium (cv_render_physical's medium array) -----------
+// World units: the grid's longest side spans [-1, 1]. All radiance is linear; the full model
+// (per-sample equations, octave sum, ambient) is documented in wasm/cloudview.h.
+
+/** Doubles in cv_render_physical's medium array (CV_MEDIUM_DOUBLES). */
+export const MEDIUM_DOUBLES = 15;
+/** Most multiple-scattering octaves (CV_MEDIUM_MAX_OCTAVES). */
+export const MEDIUM_MAX_OCTAVES = 8;
+/** A point light's irradiance is I / max(r^2, this) (CV_MEDIUM_MIN_R2). */
+export const MEDIUM_MIN_R2 = 1e-4;
+
+export interface Medium {
+  /** Point light (position) or sun (direction toward it), as for the shading models. */
+  light: Light;
+  /** Extinction per unit density per world unit, in [0, 1e6]. Default 30. */
+  sigmaT?: number;
+  /** Single-scattering albedo in [0, 1]. Default 0.9. */
+  albedo?: number;
+  /** Henyey-Greenstein asymmetry in (-1, 1); > 0 scatters forward. Default 0.6. */
+  g?: number;
+  /** Sun: irradiance E on a plane facing it. Default 3. Ignored for a point light. */
+  irradiance?: number;
+  /** Point light: radiant intensity I (irradiance I / r^2). Default 3 * 50^2. Ignored for a sun. */
+  intensity?: number;
+  /** Multiple-scattering octaves on (true) or single scattering only (false). Default true. */
+  ms?: boolean;
+  /** Octave count N in 1..8 (with ms). Default 4. */
+  octaves?: number;
+  /** Octave i's phase asymmetry g a^i, energy b^i and transmittance T^(c^i); each in [0, 1]. Default 0.5. */
+  octaveA?: number;
+  octaveB?: number;
+  octaveC?: number;
+  /** Sky radiance A, scattered isotropically (>= 0). Default 0.15. */
+  ambient?: number;
+  /** Ambient occlusion exponent q in [0, 64]: the sky term is A T^q (0: unoccluded). Default 0.5. */
+  ambientOcclusion?: number;
+}
+
+export const MEDIUM_DEFAULTS = {
+  sigmaT: 30,
+  albedo: 0.9,
+  g: 0.6,
+  irradiance: 3,
+  intensity: 3 * 50 * 50,
+  ms: true,
+  octaves: 4,
+  octaveA: 0.5,
+  octaveB: 0.5,
+  octaveC: 0.5,
+  ambient: 0.15,
+  ambientOcclusion: 0.5,
+};
+
+/** A medium with every default filled in. */
+export type FullMedium = Required<Medium>;
+
+export function fullMedium(m: Medium): FullMedium {
+  const d = MEDIUM_DEFAULTS;
+  return {
+    light: m.light, sigmaT: m.sigmaT ?? d.sigmaT, albedo: m.albedo ?? d.albedo, g: m.g ?? d.g,
+    irradiance: m.irradiance ?? d.irradiance, intensity: m.intensity ?? d.intensity, ms: m.ms ?? d.ms,
+    octaves: m.octaves ?? d.octaves, octaveA: m.octaveA ?? d.octaveA, octaveB: m.octaveB ?? d.octaveB,
+    octaveC: m.octaveC ?? d.octaveC, ambient: m.ambient ?? d.ambient, ambientOcclusion: m.ambientOcclusion ?? d.ambientOcclusion,
+  };
+}
+
+/** The medium array cv_render_physical takes (layout in wasm/cloudview.h), defaults filled in. */
+export function mediumArray(medium: Medium): Float64Array {
+  const m = fullMedium(medium);
+  const point = m.light.kind === 'point';
+  return Float64Array.from([
+    LIGHT_CODE[m.light.kind] ?? -1, ...m.light.xyz, m.sigmaT, m.albedo, m.g, point ? m.intensity : m.irradiance,
+    m.ms ? 1 : 0, m.octaves, m.octaveA, m.octaveB, m.octaveC, m.ambient, m.ambientOcclusion,
+  ]);
+}
+
+/** Per-octave constants, as the C core and the shader use them: weight b^i, exponent c^i, and
+ * HG as k1 / (k2 - k3 cos)^1.5 with g_i = g a^i (N entries; N = 1 without ms). */
+export function octaveTable(medium: Medium): { weight: number[]; exponent: number[]; k1: number[]; k2: number[]; k3: number[] } {
+  const m = fullMedium(medium);
+  const n = m.ms ? m.octaves : 1;
+  const t = { weight: [] as number[], exponent: [] as number[], k1: [] as number[], k2: [] as number[], k3: [] as number[] };
+  let w = 1, e = 1, g = m.g;
+  for (let i = 0; i < n; i++) {
+    t.weight.push(w); t.exponent.push(e);
+    t.k1.push((1 - g * g) / (4 * Math.PI)); t.k2.push(1 + g * g); t.k3.push(2 * g);
+    w *= m.octaveB; e *= m.octaveC; g *= m.octaveA;
+  }
+  return t;
+}
+
+// --- exact reference transmittance and empty-space bricks: types ---------------------------
+
+export interface BricksResult {
+  /** One byte per 8^3 brick (x fastest): 1 non-empty, 0 empty. */
+  bricks: Uint8Array;
+  /** Inclusive voxel bounding box [i0, j0, k0, i1, j1, k1] of density > 0, or null if none. */
+  bbox: [number, number, number, number, number, number] | null;
+}
+
+export interface ExactOptions {
+  /** Bricks from buildBricks for the same grid: empty space is skipped (same results). */
+  bricks?: Uint8Array;
+  /** Only these voxel indices (each < nx*ny*nz); the result has one value per entry. */
+  voxels?: Uint32Array;
+}
+
+export interface ExactResult {
+  /** The light reaching each voxel, in [0, 1] (per listed voxel when options.voxels is given). */
+  transmittance: Float32Array;
+  /** Time of the cv_shade_exact call alone, in milliseconds. */
+  ms: number;
+}
+
+// --- physical model: types ------------------------------------------------------------------
+
+export interface PhysicalOptions {
+  /** Bricks from buildBricks for the same grid; accepted, not used by this model. */
+  bricks?: Uint8Array;
+}
+
+export interface PhysicalResult {
+  /** The light reaching each voxel, in [0, 1] (x fastest). */
+  transmittance: Float32Array;
+  /** Time of the cv_shade_physical call alone, in milliseconds. */
+  ms: number;
+  /** Wasm heap used by the call, in bytes (density, transmittance, work). */
+  peakBytes: number;
 }

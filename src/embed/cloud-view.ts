@@ -51,6 +51,8 @@ export interface ViewStats {
 }
 
 type ShadeJob = { generation: number; half: boolean };
+
+const srgbToLinear = (c: number) => (c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4));
 type WithoutId<T> = T extends unknown ? Omit<T, 'id'> : never;
 
 const HALF_RES_ABOVE_MS = 60; // re-shade at half resolution while dragging when a full shade takes longer
@@ -68,7 +70,7 @@ export class CloudView extends EventTarget {
   private pending = new Map<number, { resolve(m: FromWorker): void; reject(e: Error): void }>();
   private generation = 0;
   private shadedGeneration = -1;
-  private lastUpload: { dims: [number, number, number]; rg8: Uint8Array; half: boolean } | null = null;
+  private lastUpload: { dims: [number, number, number]; texels: Uint8Array | Uint16Array; half: boolean; model: ViewState['model'] } | null = null;
   private lastFullShadeMs = 0;
   private scheduler: LatestWins<ShadeJob>;
   private frameTimes: { t: number; ms: number }[] = [];
@@ -79,6 +81,7 @@ export class CloudView extends EventTarget {
   private keys = new Set<string>();
   private controls: Controls;
   private background: Vec3;
+  private backgroundRadiance: Vec3;
   private fetchLimit: number;
   private samples: Record<string, SampleSource>;
   private abort: AbortController | null = null;
@@ -93,6 +96,9 @@ export class CloudView extends EventTarget {
     this.state = { ...structuredClone(DEFAULT_STATE), ...(options.state ?? {}) };
     this.controls = options.controls ?? 'full';
     this.background = options.background ?? [0.36, 0.52, 0.74];
+    // The physical path composites over a radiance: the one the tone map (exposure 1) turns
+    // into the thesis path's background colour.
+    this.backgroundRadiance = this.background.map((c) => -Math.log(1 - Math.min(0.999, srgbToLinear(c)))) as Vec3;
     this.fetchLimit = options.fetchLimit ?? DEFAULT_FETCH_LIMIT;
     this.samples = options.samples ?? DEFAULT_SAMPLES;
     this.autoTransfer = options.autoTransfer ?? null;
@@ -190,8 +196,11 @@ export class CloudView extends EventTarget {
   setState(partial: Partial<ViewState>): void {
     const before = this.state;
     this.state = { ...before, ...partial };
-    const reshade = JSON.stringify([before.light, before.model, before.order, formatTransfer(before.tf)])
-      !== JSON.stringify([this.state.light, this.state.model, this.state.order, formatTransfer(this.state.tf)]);
+    // What the shading depends on; everything else (camera, colour, albedo, g, ms, ambient,
+    // exposure, slices) is applied when drawing.
+    const shadeKey = (s: ViewState) => JSON.stringify([s.light, s.model, s.model === 'thesis' ? 0 : s.sigmaT,
+      s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf)]);
+    const reshade = shadeKey(before) !== shadeKey(this.state);
     if (partial.src !== undefined && partial.src !== before.src && partial.src !== null) {
       this.load(partial.src).catch(() => undefined);
     } else if (reshade && this.info) {
@@ -276,13 +285,14 @@ export class CloudView extends EventTarget {
   private async runShade(job: ShadeJob): Promise<void> {
     if (this.disposed) return;
     try {
-      const reply = await this.request({ type: 'shade', tf: this.state.tf, light: this.state.light, order: this.state.order, half: job.half });
+      const reply = await this.request({ type: 'shade', tf: this.state.tf, light: this.state.light, order: this.state.order,
+        half: job.half, model: this.state.model, sigmaT: this.state.sigmaT });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       this.stats.shadeMs = reply.ms;
       this.stats.shadeHalf = reply.half;
-      this.lastUpload = { dims: reply.dims, rg8: reply.rg8, half: reply.half };
-      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.rg8);
+      this.lastUpload = { dims: reply.dims, texels: reply.texels, half: reply.half, model: reply.model };
+      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.texels);
       this.shadedGeneration = job.generation;
       this.emit('shade', { ms: reply.ms, half: reply.half, dims: reply.dims, replaced: reply.replaced });
       // A half-resolution preview that is no longer needed is replaced by the full grid.
@@ -300,7 +310,7 @@ export class CloudView extends EventTarget {
   private restoreContext(): void {
     this.lost = false;
     this.renderer = new VolumeRenderer(this.gl);
-    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.rg8);
+    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels);
     this.requestRedraw();
   }
 
@@ -336,8 +346,14 @@ export class CloudView extends EventTarget {
     const choice = { ...chooseSlices(typeof s === 'number' ? 'manual' : s, typeof s === 'number' ? s : 0,
       dims, distance(cam), cam.fovDeg, w, this.state.lod), ...override };
     const t0 = performance.now();
-    this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: this.state.jitter,
-      lightColor: this.state.color, lightIntensity: this.state.intensity, background: this.background }, w, h);
+    // Draw as the texture was shaded (its model), so a model switch never mixes meanings.
+    const physical = this.lastUpload !== null && this.lastUpload.model !== 'thesis';
+    const st = this.state;
+    this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
+      lightColor: st.color, lightIntensity: st.intensity,
+      background: physical ? this.backgroundRadiance : this.background,
+      medium: physical ? { light: st.light, sigmaT: st.sigmaT, albedo: st.albedo, g: st.g, ms: st.ms, ambient: st.ambient } : undefined,
+      exposure: st.exposure }, w, h);
     // One pixel read back waits for the GPU, so the time is the frame's, not the call's.
     this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, new Uint8Array(4));
     const ms = performance.now() - t0;

@@ -93,3 +93,20 @@ export function gridStats(data: Float32Array): GridStats {
     nonFinite: data.length - finite,
   };
 }
+
+/** Largest value of each integer type: integer grids are normalised densities (like UNORM textures). */
+const INTEGER_MAX: Partial<Record<ValueType, number>> = { uint8: 255, uint16: 65535, int8: 127, int16: 32767 };
+
+/**
+ * The densities the shading models take: float grids as stored (the core clamps to [0, 1]),
+ * 8- and 16-bit integer grids divided by their type's maximum, so that a uchar cloud (0..255)
+ * spans 0..1 instead of clamping to an opaque block. A copy; the grid is unchanged.
+ */
+export function densityOf(grid: Pick<Grid, 'data' | 'valueType'>): Float32Array {
+  const max = INTEGER_MAX[grid.valueType];
+  if (max === undefined) return grid.data.slice();
+  const out = new Float32Array(grid.data.length);
+  const inv = 1 / max;
+  for (let i = 0; i < out.length; i++) out[i] = grid.data[i] * inv;
+  return out;
+}

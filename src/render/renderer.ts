@@ -1,9 +1,14 @@
 // The WebGL2 ray-slicer: one full-screen pass that marches each pixel's ray through the
-// shaded 3D texture, front to back, skipping the empty space around the cloud.
+// shaded 3D texture, front to back, skipping the empty space around the cloud. Two paths:
+// the thesis model's emission (texture: density, light fraction) and, when DrawParams.medium
+// is given, physically based radiance (texture: density, the light's transmittance T),
+// tone-mapped as src/render/tonemap.ts does.
 import { createProgram, type Program } from './gl-util.js';
-import { FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
+import { FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER, MAX_OCTAVES } from './shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
+import { fullMedium, octaveTable, type Medium } from '../core/cloudview.js';
+import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
 
 export interface DrawParams {
   slices: number;
@@ -13,11 +18,18 @@ export interface DrawParams {
   jitter: number;
   lightColor: Vec3;
   lightIntensity: number;
+  /** Thesis path: the background colour. Physical path: background radiance (linear). */
   background: Vec3;
+  /** Physically based radiance (cv_render_physical's math) instead of the thesis emission;
+   * the texture's second channel must then hold the light's transmittance T. */
+  medium?: Medium;
+  /** Physical path: the tone map's exposure (1 - exp(-exposure L), then sRGB). Default 1. */
+  exposure?: number;
 }
 
-/** World-space box of the voxels with density > 0, grown by one voxel (trilinear reach). */
-export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array): { min: Vec3; max: Vec3 } | null {
+/** World-space box of the voxels with density > 0, grown by one voxel (trilinear reach).
+ * texels: RG8 bytes or RG16F bits (either way, 0 in the first channel is density 0). */
+export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array): { min: Vec3; max: Vec3 } | null {
   const [nx, ny, nz] = dims;
   let x0 = nx, y0 = ny, z0 = nz, x1 = -1, y1 = -1, z1 = -1;
   let idx = 0;
@@ -40,6 +52,8 @@ export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8A
 
 export class VolumeRenderer {
   private program: Program;
+  /** The physical path's program, compiled on first use. */
+  private physical: Program | null = null;
   private vao: WebGLVertexArrayObject | null;
   private volume: VolumeTexture | null = null;
   private box: { min: Vec3; max: Vec3 } | null = null;
@@ -57,10 +71,11 @@ export class VolumeRenderer {
     return this.volume ? this.volume.bytes : 0;
   }
 
-  /** Uploads interleaved RG8 (density, light); the box to skip to is found here once. */
-  setVolume(dims: [number, number, number], rg8: Uint8Array): void {
-    this.volume = uploadVolume(this.gl, this.volume, dims, rg8);
-    this.box = nonEmptyBox(dims, rg8);
+  /** Uploads interleaved RG8 (density, light; packRG8) or, as a Uint16Array, RG16F bits
+   * (density, transmittance; packRG16F); the box to skip to is found here once. */
+  setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array): void {
+    this.volume = uploadVolume(this.gl, this.volume, dims, texels);
+    this.box = nonEmptyBox(dims, texels);
   }
 
   draw(camera: Camera, params: DrawParams, width: number, height: number): void {
@@ -68,7 +83,9 @@ export class VolumeRenderer {
     gl.viewport(0, 0, width, height);
     const bg = params.background;
     if (!this.volume || !this.box) {
-      gl.clearColor(bg[0], bg[1], bg[2], 1);
+      // Nothing to march: the background (tone-mapped on the physical path, as the shader does).
+      const c = params.medium ? bg.map((v) => toneMap(v, params.exposure ?? EXPOSURE_DEFAULT)) : bg;
+      gl.clearColor(c[0], c[1], c[2], 1);
       gl.clear(gl.COLOR_BUFFER_BIT);
       return;
     }
@@ -77,7 +94,7 @@ export class VolumeRenderer {
     const half: Vec3 = [nx * h / 2, ny * h / 2, nz * h / 2];
     const diagonal = 2 * Math.hypot(half[0], half[1], half[2]);
     const b = basis(camera);
-    const p = this.program;
+    const p = params.medium ? (this.physical ??= createProgram(gl, VERTEX_SHADER, PHYSICAL_FRAGMENT_SHADER)) : this.program;
     gl.useProgram(p.program);
     gl.activeTexture(gl.TEXTURE0);
     gl.bindTexture(gl.TEXTURE_3D, this.volume.texture);
@@ -97,6 +114,7 @@ export class VolumeRenderer {
     gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, this.volume.levels - 1));
     gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
     gl.uniform3fv(p.uniform('uBackground'), bg);
+    if (params.medium) this.setMediumUniforms(p, params.medium, params.exposure ?? EXPOSURE_DEFAULT);
     gl.disable(gl.BLEND);
     gl.disable(gl.DEPTH_TEST);
     gl.bindVertexArray(this.vao);
@@ -104,10 +122,38 @@ export class VolumeRenderer {
     gl.bindVertexArray(null);
   }
 
+  /** The physical path's light, medium, octave table and exposure (as cv_render_physical). */
+  private setMediumUniforms(p: Program, medium: Medium, exposure: number): void {
+    const gl = this.gl;
+    const m = fullMedium(medium);
+    const point = m.light.kind === 'point';
+    const [x, y, z] = m.light.xyz;
+    const len = Math.hypot(x, y, z) || 1;
+    gl.uniform1i(p.uniform('uPointLight'), point ? 1 : 0);
+    // A sun: the direction the light travels, -u.
+    gl.uniform3fv(p.uniform('uLight'), point ? [x, y, z] : [-x / len, -y / len, -z / len]);
+    gl.uniform1f(p.uniform('uPower'), point ? m.intensity : m.irradiance);
+    gl.uniform1f(p.uniform('uSigmaT'), m.sigmaT);
+    gl.uniform1f(p.uniform('uAlbedo'), m.albedo);
+    gl.uniform1f(p.uniform('uAmbient'), m.ambient);
+    gl.uniform1f(p.uniform('uAmbientExp'), m.ambientOcclusion);
+    const t = octaveTable(m);
+    const pad = (a: number[]) => Float32Array.from({ length: MAX_OCTAVES }, (_, i) => a[i] ?? 0);
+    gl.uniform1i(p.uniform('uOctaves'), t.weight.length);
+    gl.uniform1fv(p.uniform('uOctW'), pad(t.weight));
+    gl.uniform1fv(p.uniform('uOctE'), pad(t.exponent));
+    gl.uniform1fv(p.uniform('uOctK1'), pad(t.k1));
+    gl.uniform1fv(p.uniform('uOctK2'), pad(t.k2));
+    gl.uniform1fv(p.uniform('uOctK3'), pad(t.k3));
+    gl.uniform1f(p.uniform('uExposure'), exposure);
+  }
+
   dispose(): void {
     const gl = this.gl;
     if (this.volume) gl.deleteTexture(this.volume.texture);
     gl.deleteProgram(this.program.program);
+    if (this.physical) gl.deleteProgram(this.physical.program);
+    this.physical = null;
     gl.deleteVertexArray(this.vao);
     this.volume = null;
   }

@@ -2,6 +2,9 @@
 // camera rays, sample positions t_m = (m + j) * ds from the eye, opacity correction, front-to-
 // back compositing and early termination, so that the two images can be compared (PSNR).
 
+import { TONEMAP_GLSL } from './tonemap.js';
+import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2 } from '../core/cloudview.js';
+
 export const VERTEX_SHADER = `#version 300 es
 // A full-screen triangle; the fragment shader builds each pixel's ray itself.
 void main() {
@@ -65,4 +68,104 @@ void main() {
     }
   }
   outColor = vec4(C + (1.0 - A) * uBackground, 1.0);
+}`;
+
+// --- physically based radiance ---------------------------------------------------------------
+export const MAX_OCTAVES = MEDIUM_MAX_OCTAVES;
+const MIN_R2_GLSL = MEDIUM_MIN_R2.toExponential(); // "1e-4", a GLSL float literal
+// The CPU reference is cv_render_physical (wasm/render.c; model in wasm/cloudview.h): the same
+// rays, sample positions, sub-box and trilinear (density, T) samples as above, then per sample
+// dtau = sigma_t rho ds, alpha = 1 - exp(-dtau), S = albedo (E(x) P + A T^q) with the octave
+// sum P = sum_i b^i T^(c^i) p_HG(cos, g a^i), C += Tv alpha S, Tv *= 1 - alpha, stop when
+// Tv < 0.005; the linear result C * colour + Tv * background is tone-mapped as tonemap.ts does.
+export const PHYSICAL_FRAGMENT_SHADER = `#version 300 es
+precision highp float;
+precision highp sampler3D;
+
+uniform sampler3D uVolume;      // R: density rho in [0, 1], G: the light's transmittance T
+uniform vec3 uEye;
+uniform vec3 uForward;
+uniform vec3 uRight;
+uniform vec3 uUp;
+uniform float uTanHalf;
+uniform vec2 uViewport;
+uniform vec3 uBoxHalf;
+uniform vec3 uSkipMin;
+uniform vec3 uSkipMax;
+uniform float uStep;
+uniform float uJitter;
+uniform float uLod;
+uniform vec3 uLightColor;       // light colour times intensity
+uniform vec3 uBackground;       // background radiance (linear)
+uniform bool uPointLight;       // true: uLight is the light's position; false: the direction it travels
+uniform vec3 uLight;
+uniform float uPower;           // sun: irradiance E; point: radiant intensity I
+uniform float uSigmaT;          // extinction per unit density per world unit
+uniform float uAlbedo;
+uniform float uAmbient;         // sky radiance A
+uniform float uAmbientExp;      // q: the sky term is A T^q
+uniform int uOctaves;           // N (1 without multiple scattering)
+uniform float uOctW[${MAX_OCTAVES}];       // b^i
+uniform float uOctE[${MAX_OCTAVES}];       // c^i
+uniform float uOctK1[${MAX_OCTAVES}];      // HG(g_i) = k1 / (k2 - k3 cos)^1.5, g_i = g a^i
+uniform float uOctK2[${MAX_OCTAVES}];
+uniform float uOctK3[${MAX_OCTAVES}];
+uniform float uExposure;
+out vec4 outColor;
+${TONEMAP_GLSL}
+
+float hash(vec2 p) {
+  return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
+}
+
+// x^y for x in [0, 1], y >= 0, with x^0 = 1 also for x = 0 (GLSL's pow leaves that undefined).
+float pow01(float x, float y) {
+  return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
+}
+
+void main() {
+  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
+  vec3 dir = normalize(uForward + s.x * uRight + s.y * uUp);
+  vec3 safe = mix(dir, vec3(1e-12), equal(dir, vec3(0.0)));
+  vec3 inv = 1.0 / safe;
+  vec3 ta = (uSkipMin - uEye) * inv, tb = (uSkipMax - uEye) * inv;
+  vec3 tlo = min(ta, tb), thi = max(ta, tb);
+  float t0 = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
+  float t1 = min(min(thi.x, thi.y), thi.z);
+  float C = 0.0;
+  float Tv = 1.0;
+  if (t1 >= t0 && uSigmaT > 0.0) {
+    float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+    float m0 = max(0.0, ceil(t0 / uStep - j));
+    vec3 toTex = 0.5 / uBoxHalf;
+    // A sun's phase angle is the same all along the ray.
+    float cosSun = -dot(uLight, dir);
+    for (int i = 0; i < ${MAX_STEPS}; i++) {
+      float t = (m0 + float(i) + j) * uStep;
+      if (t > t1) break;
+      vec3 x = uEye + t * dir;
+      vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
+      float rho = clamp(v.r, 0.0, 1.0);
+      if (!(rho > 0.0)) continue;
+      float keep = exp(-uSigmaT * rho * uStep);
+      float T = clamp(v.g, 0.0, 1.0);
+      float E = uPower, c = cosSun;
+      if (uPointLight) {
+        vec3 r = x - uLight;
+        float r2 = dot(r, r), len = sqrt(r2);
+        E = uPower / max(r2, ${MIN_R2_GLSL});
+        c = len > 0.0 ? -dot(r, dir) / len : 0.0;
+      }
+      float P = 0.0;
+      for (int k = 0; k < ${MAX_OCTAVES}; k++) {
+        if (k >= uOctaves) break;
+        float q = uOctK2[k] - uOctK3[k] * c;
+        P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
+      }
+      C += Tv * (1.0 - keep) * uAlbedo * (E * P + uAmbient * pow01(T, uAmbientExp));
+      Tv *= keep;
+      if (Tv < 0.005) break;
+    }
+  }
+  outColor = vec4(toneMap(C * uLightColor + Tv * uBackground, uExposure), 1.0);
 }`;

@@ -96,3 +96,18 @@ test('latest wins: one job in flight, one waiting, newer jobs replace the waitin
   assert.equal(q.busy, false);
   assert.deepEqual(ran, [1, 4]);
 });
+
+test('upsampleTrilinear: a linear field stays linear, constants stay constant, edges clamp', async () => {
+  const { upsampleTrilinear } = await import(join(root, 'dist', 'app', 'downsample.js'));
+  const cd = [4, 4, 4], fd = [8, 8, 8];
+  const c = new Float32Array(64);
+  for (let k = 0; k < 4; k++) for (let j = 0; j < 4; j++) for (let i = 0; i < 4; i++) c[i + 4 * (j + 4 * k)] = i; // linear in x
+  const f = upsampleTrilinear(c, cd, fd);
+  // Coarse centres at x = -0.75, -0.25, 0.25, 0.75 carry 0..3; fine centre x = -0.875 + 0.25 i.
+  for (let i = 0; i < 8; i++) {
+    const x = -0.875 + 0.25 * i;
+    const want = Math.min(3, Math.max(0, (x + 0.75) / 0.5));
+    assert.ok(Math.abs(f[i] - want) < 1e-6, `x=${x}: ${f[i]} vs ${want}`);
+  }
+  assert.ok(upsampleTrilinear(new Float32Array(8).fill(0.3), [2, 2, 2], [5, 3, 4]).every((v) => Math.abs(v - 0.3) < 1e-7));
+});

@@ -137,7 +137,9 @@ describe('page', { skip: skipNoChromium }, () => {
     t.diagnostic(`mean |diff| on the cloud ${onCloud.mean.toFixed(1)} (${onCloud.n} px), on the background ${onBg.mean.toFixed(3)} max ${onBg.max} (${onBg.n} px)`);
     assert.ok(onCloud.n > 0.1 * d.length && onBg.n > 0.1 * d.length);
     assert.ok(onCloud.mean > 6, `mean difference on the cloud ${onCloud.mean}`);
-    assert.ok(onBg.max <= 2 && onBg.mean < 0.05, `background changed: mean ${onBg.mean}, max ${onBg.max}`);
+    // (The physical model, the page's default, keeps densities far below 1/255 in its half-float
+    // texture: a faint fringe that the light does move, by a level or three.)
+    assert.ok(onBg.max <= 4 && onBg.mean < 0.05, `background changed: mean ${onBg.mean}, max ${onBg.max}`);
     // The camera looks along +y, so screen right is world +x: the light at +x lights the
     // right half and shadows the left, the light at -x the other way round. Of the pixels
     // that changed a lot, most on the right got darker when the light moved to -x, and most

@@ -124,7 +124,7 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
   }
 
   test('procedural 64^3 sample, point light', async (t) => {
-    const fragment = 'src=sample:procedural&light=40,30,10&camera=0,-3.5,1.5&target=0,0,0&up=z&fov=50&slices=100&jitter=0.5';
+    const fragment = 'model=thesis&src=sample:procedural&light=40,30,10&camera=0,-3.5,1.5&target=0,0,0&up=z&fov=50&slices=100&jitter=0.5';
     const { img, state, background } = await gpuImage(fragment);
     assert.ok(cloudFraction(img) > 0.2, 'the cloud fills a good part of the view');
     assert.deepEqual(state.light, { kind: 'point', xyz: [40, 30, 10] });
@@ -134,7 +134,7 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
 
   test('non-cubic grid (64x32x16), sun, y up, off-centre target, coloured light', async (t) => {
     const path = join(fixtures, 'grids', 'cluster64x32x16.nrrd');
-    const fragment = 'src=sample:procedural&sun=1,2,-3&camera=2.2,1.2,-2&target=0.1,0,0.05&up=y&fov=40&slices=80'
+    const fragment = 'model=thesis&src=sample:procedural&sun=1,2,-3&camera=2.2,1.2,-2&target=0.1,0,0.05&up=y&fov=40&slices=80'
       + '&jitter=0.25&color=1,0.9,0.8&intensity=1.2';
     const { img, state, background, dims } = await gpuImage(fragment, { bytes: readFileSync(path), name: 'cluster64x32x16.nrrd' });
     assert.deepEqual(dims, [64, 32, 16]);
@@ -145,3 +145,165 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
     compare(t, 'cluster64x32x16', flipToRgb(img), cpuImage(grid.data, grid.dims, state, background));
   });
 });
+
+// ---- the physical path: PHYSICAL_FRAGMENT_SHADER against cv_render_physical ----------------
+// Same idea as above: the page's VolumeRenderer (dist/render/renderer.js, loaded as a module
+// into a blank page on a server of dist/) draws with DrawParams.medium from an RG16F texture
+// (packRG16F), and Core.renderPhysical draws the same view from the same half-float values
+// (quantizeHalf); both tone-map with src/render/tonemap.ts's operator and round to 8 bits.
+// The transmittance T only has to be the same on both sides (these tests are about the
+// renderer, not a model): the thesis model's transmittance for the first view, and a march
+// toward the sun (Beer-Lambert, trilinear density, quarter-voxel steps) for the second, whose
+// deep shadows (T down to ~1e-8) exercise the octave sum's T^(c^i) and half-float subnormals.
+//
+// Where float32 meets double here: the same ray and sample positions as the thesis path, plus
+// exp() of the optical depth, pow() of T for each octave and the HG denominator's sqrt(), all in
+// float on the GPU; the tone map's exp() and sRGB pow() before the 8-bit rounding. Half-float
+// texels are exact on both sides (the same bits), so what is left is again a few channel values
+// a level or two off.
+//
+// Threshold: measured 91 and 100 dB for the two views below (SwiftShader in Debian's Chromium:
+// 4 and 1 of 147456 channel values differ). Perturbing the CPU side of the first view: no sRGB
+// curve 12 dB, ms off 24, 3 octaves instead of 4 39, exposure 1.05 39, the light 2 units off 43,
+// fov 50.5 46, I +5% 47, background +0.01 47, g 0.55 49, albedo 0.88 51, ambient 0.16 53,
+// occlusion q 0.6 53, octave c 0.55 54, 101 slices 56, jitter 0.4 56, sigma_t +5% 57, an 8-bit
+// texture instead of half floats 69. Smooth radiance makes small errors score higher than on
+// the thesis path, so this path's threshold is 60 dB: it catches every sample-position, camera,
+// medium and tone-map error above and leaves ~30 dB for another rasterizer's precision.
+const MIN_PHYSICAL_PSNR_DB = 60;
+describe('WebGL vs CPU reference, physical radiance', { skip: skipNoChromium }, () => {
+  let b, c, server, base, mod;
+  before(async () => {
+    b = await launch();
+    c = await core();
+    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
+    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
+    base = `http://127.0.0.1:${server.address().port}/`;
+    mod = {
+      procedural: await import(join(root, 'dist', 'formats', 'procedural.js')),
+      cloudview: await import(join(root, 'dist', 'core', 'cloudview.js')),
+      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
+      half: await import(join(root, 'dist', 'render', 'half.js')),
+      tonemap: await import(join(root, 'dist', 'render', 'tonemap.js')),
+      png: await import(join(root, 'dist', 'cli', 'png.js')),
+    };
+  });
+  after(async () => {
+    await b?.close();
+    if (server) await new Promise((r) => server.close(r));
+  });
+
+  /** Draws once with VolumeRenderer and DrawParams.medium in a blank page; RGB rows from the top. */
+  async function gpuPhysical(dims, texels, camera, params) {
+    const page = await b.page(W, H);
+    await page.route('**/favicon.ico', (route) => route.fulfill({ status: 204, body: '' })); // the browser asks once
+    await page.goto(base + 'public/samples/index.json'); // any page of the modules' origin
+    await page.setContent(`<canvas id="view" width="${W}" height="${H}"></canvas>`);
+    await page.evaluate(async ([dims, texels, camera, params]) => {
+      const { VolumeRenderer } = await import('/render/renderer.js');
+      const canvas = document.getElementById('view');
+      const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
+      const r = new VolumeRenderer(gl);
+      r.setVolume(dims, Uint16Array.from(texels));
+      r.draw(camera, params, canvas.width, canvas.height);
+      gl.finish();
+    }, [dims, Array.from(texels), camera, params]);
+    const img = await canvasPixels(page);
+    assert.deepEqual(page.errors, []);
+    await page.context().close();
+    assert.deepEqual([img.w, img.h], [W, H]);
+    return img;
+  }
+
+  function cpuPhysical(density, T, dims, camera, params) {
+    const { quantizeHalf } = mod.half;
+    const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
+      jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background: params.background };
+    const image = c.renderPhysical(quantizeHalf(density), quantizeHalf(T), dims, view, params.medium, W, H);
+    return mod.tonemap.toneMapRgb8(image.rgb, params.exposure);
+  }
+
+  function compare(t, name, gpu, cpu) {
+    const r = psnr(gpu, cpu);
+    t.diagnostic(`${name}: cloud covers ${(100 * cloudFraction({ w: W, h: H, data: rgba(gpu) })).toFixed(1)}% of the image`);
+    t.diagnostic(`${name}: PSNR ${r.db.toFixed(1)} dB over RGB, ${r.off} of ${gpu.length} channel values differ, max |diff| ${r.max}`);
+    if (!(r.db >= MIN_PHYSICAL_PSNR_DB) || process.env.CLOUDVIEW_KEEP_IMAGES) {
+      const dir = tempDir();
+      writeFileSync(join(dir, `${name}.gpu.png`), mod.png.encodePng(W, H, gpu));
+      writeFileSync(join(dir, `${name}.cpu.png`), mod.png.encodePng(W, H, cpu));
+      t.diagnostic(`images written to ${dir}`);
+    }
+    assert.ok(r.db >= MIN_PHYSICAL_PSNR_DB, `${name}: PSNR ${r.db.toFixed(2)} dB < ${MIN_PHYSICAL_PSNR_DB} dB`);
+    return r;
+  }
+
+  test('procedural 64^3, point light, defaults, thesis transmittance', async (t) => {
+    const dims = [64, 64, 64];
+    const density = mod.procedural.proceduralCloud(64, 64, 64, 7);
+    c.sanitize(density);
+    const light = { kind: 'point', xyz: [40, 30, 10] };
+    const T = c.shadeThesis(density, dims, light, 'radix').transmittance; // a stand-in model
+    const camera = { eye: [0, -3.5, 1.5], target: [0, 0, 0], up: [0, 0, 1], fovDeg: 50 };
+    const params = { slices: 100, lod: 0, jitter: 0.5, lightColor: [1, 1, 1], lightIntensity: 1,
+      background: [0.3, 0.45, 0.7], medium: { light }, exposure: 1 };
+    const gpu = flipToRgb(await gpuPhysical(dims, mod.texture.packRG16F(density, T), camera, params));
+    assert.ok(cloudFraction({ w: W, h: H, data: rgba(gpu) }) > 0.2, 'the cloud fills a good part of the view');
+    compare(t, 'physical-procedural', gpu, cpuPhysical(density, T, dims, camera, params));
+  });
+
+  test('non-cubic grid (64x32x16), sun, y up, deep shadows, custom medium', async (t) => {
+    const path = join(fixtures, 'grids', 'cluster64x32x16.nrrd');
+    const grid = await readNrrdFile(path);
+    const density = grid.data.slice();
+    c.sanitize(density);
+    const light = { kind: 'directional', xyz: [-2, 1, 1.5] }; // from the side and behind: shadows in view
+    const medium = { light, sigmaT: 40, albedo: 0.95, g: 0.3, irradiance: 4, octaves: 3, octaveA: 0.6, octaveB: 0.55,
+      octaveC: 0.45, ambient: 0.25, ambientOcclusion: 1 };
+    const T = marchTransmittance(density, grid.dims, light, medium.sigmaT);
+    let min = 1;
+    for (const v of T) if (v > 0 && v < min) min = v;
+    assert.ok(min < 1e-6, `deep shadows (min T ${min})`);
+    const camera = { eye: [2.2, 1.2, -2], target: [0.1, 0, 0.05], up: [0, 1, 0], fovDeg: 40 };
+    const params = { slices: 80, lod: 0, jitter: 0.25, lightColor: [1, 0.9, 0.8], lightIntensity: 1.2,
+      background: [0.2, 0.3, 0.5], medium, exposure: 1.5 };
+    const gpu = flipToRgb(await gpuPhysical(grid.dims, mod.texture.packRG16F(density, T), camera, params));
+    assert.ok(cloudFraction({ w: W, h: H, data: rgba(gpu) }) > 0.05, 'the cloud is in view');
+    compare(t, 'physical-cluster64x32x16', gpu, cpuPhysical(density, T, grid.dims, camera, params));
+  });
+});
+
+/** The light's transmittance at each voxel centre: exp(-sigma_t * integral of rho) toward the
+ * light, trilinear rho (clamp to edge) at quarter-voxel steps to the box's face. */
+function marchTransmittance(rho, dims, light, sigmaT) {
+  const [nx, ny, nz] = dims, h = 2 / Math.max(nx, ny, nz);
+  const e = [nx * h / 2, ny * h / 2, nz * h / 2];
+  const cl = (v, n) => (v < 0 ? 0 : v > n - 1 ? n - 1 : v);
+  const at = (i, j, k) => rho[cl(i, nx) + nx * (cl(j, ny) + ny * cl(k, nz))];
+  const tri = (x, y, z) => {
+    const u = (x + e[0]) / h - 0.5, v = (y + e[1]) / h - 0.5, w = (z + e[2]) / h - 0.5;
+    const i = Math.floor(u), j = Math.floor(v), k = Math.floor(w), fx = u - i, fy = v - j, fz = w - k;
+    let s = 0;
+    for (let q = 0; q < 8; q++) {
+      const wt = (q & 1 ? fx : 1 - fx) * (q & 2 ? fy : 1 - fy) * (q & 4 ? fz : 1 - fz);
+      if (wt) s += wt * at(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1));
+    }
+    return s;
+  };
+  const T = new Float32Array(rho.length);
+  const step = h / 4;
+  for (let k = 0, q = 0; k < nz; k++) for (let j = 0; j < ny; j++) for (let i = 0; i < nx; i++, q++) {
+    const p = [(i + 0.5) * h - e[0], (j + 0.5) * h - e[1], (k + 0.5) * h - e[2]];
+    let d = light.kind === 'directional' ? [...light.xyz] : light.xyz.map((x, a) => x - p[a]);
+    const len = Math.hypot(...d);
+    d = d.map((x) => x / len);
+    let tmax = light.kind === 'point' ? len : Infinity;
+    for (let a = 0; a < 3; a++) {
+      if (d[a] > 0) tmax = Math.min(tmax, (e[a] - p[a]) / d[a]);
+      else if (d[a] < 0) tmax = Math.min(tmax, (-e[a] - p[a]) / d[a]);
+    }
+    let tau = 0;
+    for (let t = step / 2; t < tmax; t += step) tau += tri(p[0] + t * d[0], p[1] + t * d[1], p[2] + t * d[2]) * step;
+    T[q] = Math.exp(-sigmaT * tau);
+  }
+  return T;
+}

@@ -1,7 +1,9 @@
 /* Native unit tests of the CPU reference renderer (cv_render): analytic cases (empty,
  * uniform column, opacity correction across slice counts, early termination), image
  * orientation and symmetry, every view error, and an independent brute-force renderer
- * (whole box, product-form trilinear weights, no skipping) on irregular scenes.
+ * (whole box, product-form trilinear weights, no skipping) on irregular scenes. Then the
+ * physical path (cv_render_physical): HG normalisation, a single-scattering slab, ambient
+ * only, ms / occlusion / shadowing relations, an energy bound, medium errors, brute force.
  * Prints "render: N passed, N failed" and exits non-zero on any failure.
  *
  * Timing mode (not part of the test run):
@@ -457,6 +459,448 @@ static void test_reference(void) {
     }
 }
 
+
+/* ==== physically based radiance: cv_render_physical, cv_phase_hg ==========================
+ * Analytic cases (a thin uniform slab lit from behind the camera, ambient only), the HG
+ * normalisation, what multiple scattering and occlusion may do (only add / only remove
+ * light), an energy bound, every medium error, and an independent brute-force renderer. */
+
+static const double PI_ = 3.14159265358979323846;
+
+/* The documented defaults with the given light. */
+static void medium_default(double *m, int kind, double x, double y, double z) {
+    const double d[CV_MEDIUM_DOUBLES] = {kind, x, y, z, 30, 0.9, 0.6, kind == CV_LIGHT_POINT ? 7500 : 3,
+                                         1, 4, 0.5, 0.5, 0.5, 0.15, 0.5};
+    memcpy(m, d, sizeof d);
+}
+
+static int render_phys(const vol *v, const double *view, const double *medium, int w, int h, float *rgb) {
+    return cv_render_physical(v->rho, v->light, v->nx, v->ny, v->nz, view, medium, w, h, rgb);
+}
+
+static double hg(double c, double g) { return (1 - g * g) / (4 * PI_ * pow(1 + g * g - 2 * g * c, 1.5)); }
+
+/* sum_{i<N} b^i T^(c^i) p(cos, g a^i), straight from the definition. */
+static double octave_sum(const double *m, double T, double cos_t) {
+    int N = m[8] == 1 ? (int)m[9] : 1;
+    double P = 0;
+    for (int i = 0; i < N; i++) {
+        double e = pow(m[12], i);
+        P += pow(m[11], i) * (e == 0 ? 1 : T > 0 ? pow(T, e) : 0) * hg(cos_t, m[6] * pow(m[10], i));
+    }
+    return P;
+}
+
+static void test_phase(void) {
+    const double gs[] = {-0.9, -0.5, 0.0, 0.3, 0.6, 0.9, 0.99};
+    int ok1 = 1, ok2 = 1, okf = 1;
+    double worst1 = 0, worst2 = 0;
+    for (size_t q = 0; q < sizeof gs / sizeof gs[0]; q++) {
+        double g = gs[q];
+        /* 1D: 2 pi * integral over mu in [-1, 1], Simpson's rule, 2e6 intervals. */
+        const int n = 2000000;
+        double sum = cv_phase_hg(-1, g) + cv_phase_hg(1, g);
+        for (int i = 1; i < n; i++) sum += (i & 1 ? 4 : 2) * cv_phase_hg(-1 + 2.0 * i / n, g);
+        double I1 = 2 * PI_ * sum * (2.0 / n) / 3;
+        worst1 = fmax(worst1, fabs(I1 - 1));
+        ok1 &= fabs(I1 - 1) < 1e-6;
+        for (int i = 0; i <= 20; i++) okf &= fabs(cv_phase_hg(-1 + 0.1 * i, g) - hg(-1 + 0.1 * i, g)) < 1e-12 * hg(1, g);
+        /* 2D: midpoint rule over the sphere in (theta, phi), the phase axis tilted off the poles. */
+        if (fabs(g) > 0.9) continue;
+        const int nt = 1500, np = 600;
+        const double ax[3] = {0.48, -0.6, 0.64}; /* unit */
+        double I2 = 0;
+        for (int it = 0; it < nt; it++) {
+            double th = (it + 0.5) * PI_ / nt, st = sin(th), ct = cos(th);
+            for (int ip = 0; ip < np; ip++) {
+                double ph = (ip + 0.5) * 2 * PI_ / np;
+                double c = st * cos(ph) * ax[0] + st * sin(ph) * ax[1] + ct * ax[2];
+                I2 += cv_phase_hg(c, g) * st;
+            }
+        }
+        I2 *= (PI_ / nt) * (2 * PI_ / np);
+        worst2 = fmax(worst2, fabs(I2 - 1));
+        ok2 &= fabs(I2 - 1) < 2e-4;
+    }
+    CHECK(ok1, "HG: 2 pi int p dmu = 1 for g in -0.9..0.99 (worst error %g)", worst1);
+    CHECK(ok2, "HG: the integral over the sphere (tilted axis, midpoint rule) is 1 (worst error %g)", worst2);
+    CHECK(okf, "HG: cv_phase_hg matches the formula");
+    CHECK(fabs(cv_phase_hg(0.3, 0) - 1 / (4 * PI_)) < 1e-15, "HG: g = 0 is isotropic 1 / (4 pi)");
+    CHECK(isnan(cv_phase_hg(0.5, 1)) && isnan(cv_phase_hg(0.5, -1)) && isnan(cv_phase_hg(NAN, 0.5)) &&
+          isnan(cv_phase_hg(0.5, NAN)), "HG: NaN for |g| >= 1 or NaN input");
+}
+
+/* A slab 16 x 16 x 2 voxels (world z in [-1/8, 1/8]) of uniform density, viewed head-on down
+ * -z through the centre pixel with the sun behind the camera (light travels along the view
+ * ray: cos = -1). Per sample S is a constant, so the discrete answer is exactly
+ * C = S (1 - exp(-sigma_t rho ds)^k) for the k samples inside, and the continuous one is
+ * L = S (1 - exp(-sigma_t rho thickness)). */
+static void test_slab(void) {
+    vol v = vol_new(16, 16, 2);
+    const float rho = 0.2f;
+    const int W = 5, H = 5;
+    float rgb[3 * 25];
+    const double slices[] = {1, 7, 100, 400, 1000, 4000};
+    const double jitters[] = {0.5, 0.0, 0.3};
+    const double diag = 2 * sqrt(1 + 1 + 0.125 * 0.125), thick = 0.25;
+    int ok_d = 1, ok_c = 1, ok_bg = 1;
+    double worst_d = 0;
+    for (int tv = 0; tv < 2; tv++) {
+        const float T = tv ? 0.37f : 1.0f;
+        vol_fill(&v, rho, T);
+        for (int ms = 0; ms < 2; ms++)
+            for (size_t s = 0; s < sizeof slices / sizeof slices[0]; s++)
+                for (size_t jj = 0; jj < 3; jj++) {
+                    double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+                    view_default(view, 0, 0, 3, 0, 0, 0);
+                    view[6] = 0; view[7] = 1; view[8] = 0;
+                    view[10] = slices[s];
+                    view[11] = jitters[jj];
+                    view[12] = 1; view[13] = 0.5; view[14] = 0.25;
+                    view[16] = 0.1; view[17] = 0.2; view[18] = 0.3;
+                    medium_default(m, CV_LIGHT_DIRECTIONAL, 0, 0, 1);
+                    m[8] = ms;
+                    m[13] = 0; /* no ambient */
+                    int err = render_phys(&v, view, m, W, H, rgb);
+                    const double ds = diag / slices[s];
+                    const int k = count_samples(3 - 0.125, 3 + 0.125, ds, jitters[jj]);
+                    const double S = m[5] * m[7] * octave_sum(m, (double)T, -1.0);
+                    const double keep = exp(-m[4] * rho * ds), Tv = pow(keep, k);
+                    const double C = S * (1 - Tv);
+                    const double L = S * (1 - exp(-m[4] * rho * thick));
+                    const float *px = rgb + 3 * (2 * W + 2);
+                    for (int c = 0; c < 3; c++) {
+                        double want = C * view[12 + c] + Tv * view[16 + c];
+                        double e = fabs(px[c] - want) / want;
+                        worst_d = fmax(worst_d, e);
+                        ok_d &= err == CV_OK && e < 1e-6;
+                    }
+                    /* k ds is within one step of the thickness: |C - L| <= S sigma_t rho ds */
+                    ok_c &= fabs(C - L) <= S * m[4] * rho * ds * 1.0000001 && (slices[s] < 1000 || fabs(C - L) < 0.01 * L);
+                    /* the corner pixels miss the slab? no: the slab spans x, y in [-1, 1]; all
+                     * pixels hit it. Check they all see the same S (cos differs slightly). */
+                    ok_bg &= px[0] > 0;
+                }
+    }
+    CHECK(ok_d, "slab: centre pixel = S (1 - e^(-sigma_t rho ds k)) colour + T_v background, T 1 and 0.37, ms 0/1 (worst rel. error %g)", worst_d);
+    CHECK(ok_c, "slab: within S sigma_t rho ds of the continuous S (1 - e^(-sigma_t rho thickness)), within 1%% from 1000 slices");
+    CHECK(ok_bg, "slab: lit");
+
+    /* A far point light on the axis with I = E d^2 matches the sun (E(x) varies by 2 * 0.125 / d). */
+    {
+        vol_fill(&v, rho, 1.0f);
+        double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+        view_default(view, 0, 0, 3, 0, 0, 0);
+        view[6] = 0; view[7] = 1; view[8] = 0;
+        float sun[75], pt[75];
+        medium_default(m, CV_LIGHT_DIRECTIONAL, 0, 0, 5);
+        int e1 = render_phys(&v, view, m, W, H, sun);
+        const double d = 1000;
+        medium_default(m, CV_LIGHT_POINT, 0, 0, d);
+        m[7] = 3 * d * d;
+        int e2 = render_phys(&v, view, m, W, H, pt);
+        double a = sun[3 * 12], b = pt[3 * 12];
+        CHECK(e1 == CV_OK && e2 == CV_OK && fabs(a - b) < 4e-4 * a && a > 0.01,
+              "slab: far point light (I = E d^2) ~ sun: %g vs %g", b, a);
+    }
+    vol_free(&v);
+}
+
+/* Random density and transmittance everywhere (some values out of range and NaN). */
+static void fill_random(vol *v, double fill) {
+    for (uint32_t q = 0; q < v->n; q++) {
+        int i = q % v->nx, j = (q / v->nx) % v->ny, k = q / (v->nx * v->ny);
+        double x = (i + 0.5) / v->nx, y = (j + 0.5) / v->ny, z = (k + 0.5) / v->nz;
+        double r = fabs(sin(7 * x) * cos(5 * y + 1) * sin(3 * z + 2));
+        v->rho[q] = (float)(r > fill ? r : 0);
+        v->light[q] = (float)(1.2 * rnd() - 0.1);
+    }
+    if (v->n > 10) { v->rho[3] = NAN; v->rho[7] = 1.5f; v->light[5] = NAN; v->light[6] = 3.0f; }
+}
+
+static void test_physical_relations(void) {
+    vol v = vol_new(20, 14, 9);
+    fill_random(&v, 0.15);
+    vol one = vol_new(20, 14, 9); /* the same density, T = 1 */
+    for (uint32_t q = 0; q < v.n; q++) { one.rho[q] = v.rho[q]; one.light[q] = 1.0f; }
+    const int W = 23, H = 17, P = 3 * 23 * 17;
+    float a[3 * 23 * 17], b[3 * 23 * 17], c[3 * 23 * 17];
+    const double cams[][6] = {{3, -2.5, 1.5, 0, 0, 0}, {-0.2, 0.1, 0.15, 1, 0.3, -0.2}, {0.4, 4, -0.3, 0.2, 0, 0.1}};
+    const double lights[][4] = {{CV_LIGHT_DIRECTIONAL, 1, -2, 0.5}, {CV_LIGHT_POINT, 0.3, 0.2, -0.1},
+                                {CV_LIGHT_POINT, -40, 30, 20}};
+    int ok_ms = 1, ok_more = 0, ok_n1 = 1, ok_amb = 1, ok_ao = 1, ok_T = 1, ok_bound = 1, ok_err = 1, ok_ss = 1;
+    double worst_amb = 0;
+    for (size_t ci = 0; ci < 3; ci++)
+        for (size_t li = 0; li < 3; li++) {
+            double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+            view_default(view, cams[ci][0], cams[ci][1], cams[ci][2], cams[ci][3], cams[ci][4], cams[ci][5]);
+            medium_default(m, (int)lights[li][0], lights[li][1], lights[li][2], lights[li][3]);
+            m[4] = 12;
+            /* ms = 1 only adds light; with N = 1 it is ms = 0 exactly. */
+            m[8] = 0;
+            ok_err &= render_phys(&v, view, m, W, H, a) == CV_OK;
+            m[8] = 1;
+            ok_err &= render_phys(&v, view, m, W, H, b) == CV_OK;
+            for (int p = 0; p < P; p++) {
+                ok_ms &= b[p] >= a[p];
+                if (b[p] > a[p] * 1.05 + 1e-4) ok_more++;
+            }
+            m[9] = 1;
+            ok_err &= render_phys(&v, view, m, W, H, c) == CV_OK;
+            for (int p = 0; p < P; p++) ok_n1 &= c[p] == a[p];
+            /* Single scattering with ambient 0 needs no octave: b = 0 gives the same. */
+            medium_default(m, (int)lights[li][0], lights[li][1], lights[li][2], lights[li][3]);
+            m[4] = 12; m[13] = 0; m[8] = 0;
+            ok_err &= render_phys(&v, view, m, W, H, a) == CV_OK;
+            m[8] = 1; m[11] = 0;
+            ok_err &= render_phys(&v, view, m, W, H, c) == CV_OK;
+            for (int p = 0; p < P; p++) ok_ss &= fabs(c[p] - a[p]) <= 1e-6 * a[p];
+
+            /* Ambient only (E = 0), unoccluded: pixel = albedo A (1 - Tv) colour, for any density. */
+            medium_default(m, (int)lights[li][0], lights[li][1], lights[li][2], lights[li][3]);
+            m[4] = 12; m[7] = 0; m[13] = 0.7; m[14] = 0;
+            view[12] = 1; view[13] = 0.8; view[14] = 0.5; view[15] = 1.5;
+            view[16] = view[17] = view[18] = 0;
+            ok_err &= render_phys(&v, view, m, W, H, a) == CV_OK;
+            view[12] = view[13] = view[14] = 0;
+            view[16] = view[17] = view[18] = 1;
+            ok_err &= render_phys(&v, view, m, W, H, b) == CV_OK; /* b = Tv */
+            for (int p = 0; p < P; p++) {
+                double want = m[5] * m[13] * (1 - b[p]) * (p % 3 == 0 ? 1.5 : p % 3 == 1 ? 1.2 : 0.75);
+                double e = fabs(a[p] - want);
+                worst_amb = fmax(worst_amb, e);
+                ok_amb &= e < 1e-6;
+            }
+            /* Occlusion T^q only removes light. */
+            view[12] = 1; view[13] = 0.8; view[14] = 0.5; view[15] = 1.5;
+            view[16] = view[17] = view[18] = 0;
+            m[14] = 0.5;
+            ok_err &= render_phys(&v, view, m, W, H, c) == CV_OK;
+            for (int p = 0; p < P; p++) ok_ao &= c[p] <= a[p] * (1 + 1e-9);
+
+            /* Energy: shadowing (T < 1) only removes light, and no pixel exceeds the
+             * unattenuated source albedo (E_max P_max + A) times its opacity 1 - Tv. */
+            medium_default(m, (int)lights[li][0], lights[li][1], lights[li][2], lights[li][3]);
+            m[4] = 12;
+            view[15] = 1;
+            ok_err &= render_phys(&v, view, m, W, H, a) == CV_OK;
+            ok_err &= render_phys(&one, view, m, W, H, b) == CV_OK;
+            for (int p = 0; p < P; p++) ok_T &= a[p] <= b[p] * (1 + 1e-9);
+            double Emax = m[7];
+            if (lights[li][0] == CV_LIGHT_POINT) {
+                /* nearest point of the box to the light */
+                double d2 = 0, e3[3] = {1, 0.7, 0.45};
+                for (int q = 0; q < 3; q++) { double o = fabs(lights[li][1 + q]) - e3[q]; if (o > 0) d2 += o * o; }
+                Emax = m[7] / fmax(d2, CV_MEDIUM_MIN_R2);
+            }
+            double Smax = m[5] * (Emax * octave_sum(m, 1.0, 1.0) + m[13]);
+            view[12] = view[13] = view[14] = 0;
+            view[16] = view[17] = view[18] = 1;
+            ok_err &= render_phys(&v, view, m, W, H, c) == CV_OK; /* Tv */
+            for (int p = 0; p < P; p++) ok_bound &= b[p] <= Smax * (1 - c[p]) * (1 + 1e-9) + 1e-12;
+        }
+    CHECK(ok_err, "relations: every render returns CV_OK");
+    CHECK(ok_ms && ok_more > 50, "ms = 1 only adds light (%d channel values > 5%% brighter)", ok_more);
+    CHECK(ok_n1, "ms = 1 with one octave is ms = 0 exactly");
+    CHECK(ok_ss, "single scattering, ambient 0: ms = 0 and b = 0 agree");
+    CHECK(ok_amb, "ambient only, unoccluded: pixel = albedo A (1 - Tv) colour intensity (worst %g)", worst_amb);
+    CHECK(ok_ao, "ambient occlusion T^q only removes light");
+    CHECK(ok_T, "shadowing: T < 1 never adds light over T = 1");
+    CHECK(ok_bound, "energy: no pixel exceeds albedo (E_max P_max + A) (1 - Tv)");
+    vol_free(&v);
+    vol_free(&one);
+}
+
+static void test_physical_errors(void) {
+    vol v = vol_new(4, 4, 4);
+    vol_fill(&v, 0.5f, 0.5f);
+    float rgb[3 * 16];
+    double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+    view_default(view, 3, 2, 1, 0, 0, 0);
+    medium_default(m, CV_LIGHT_POINT, 30, 20, 10);
+    CHECK(render_phys(&v, view, m, 4, 4, rgb) == CV_OK, "physical: valid medium renders");
+    CHECK(cv_render_physical(NULL, v.light, 4, 4, 4, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL density");
+    CHECK(cv_render_physical(v.rho, NULL, 4, 4, 4, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL transmittance");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, NULL, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL view");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, view, NULL, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL medium");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, view, m, 4, 4, NULL) == CV_ERR_NULL, "physical: NULL output");
+    CHECK(cv_render_physical(v.rho, v.light, 0, 4, 4, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: nx = 0");
+    CHECK(cv_render_physical(v.rho, v.light, 65536, 65536, 2, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: > 2^32 voxels");
+    CHECK(render_phys(&v, view, m, 0, 4, rgb) == CV_ERR_IMAGE, "physical: width 0");
+    CHECK(render_phys(&v, view, m, 1 << 13, (1 << 13) + 1, rgb) == CV_ERR_IMAGE, "physical: > 2^26 pixels");
+    {
+        double bad[CV_VIEW_DOUBLES];
+        memcpy(bad, view, sizeof bad);
+        bad[10] = 0;
+        CHECK(render_phys(&v, bad, m, 4, 4, rgb) == CV_ERR_VIEW, "physical: view errors as cv_render (slices 0)");
+    }
+    int nan_ok = 1, inf_ok = 1;
+    for (int i = 0; i < CV_MEDIUM_DOUBLES; i++) {
+        int want = i == 0 ? CV_ERR_KIND : i < 4 ? CV_ERR_LIGHT : CV_ERR_MEDIUM;
+        double bad[CV_MEDIUM_DOUBLES];
+        memcpy(bad, m, sizeof bad);
+        bad[i] = NAN;
+        nan_ok &= render_phys(&v, view, bad, 4, 4, rgb) == want;
+        bad[i] = INFINITY;
+        inf_ok &= render_phys(&v, view, bad, 4, 4, rgb) == want;
+        bad[i] = -INFINITY;
+        inf_ok &= render_phys(&v, view, bad, 4, 4, rgb) == want;
+    }
+    CHECK(nan_ok, "physical: NaN in any medium slot -> KIND / LIGHT / MEDIUM");
+    CHECK(inf_ok, "physical: +-Inf in any medium slot -> KIND / LIGHT / MEDIUM");
+    struct { int kind, slot; double value; int want; const char *what; } cases[] = {
+        {0, 0, 2, CV_ERR_KIND, "kind 2"}, {0, 0, -1, CV_ERR_KIND, "kind -1"}, {0, 0, 0.5, CV_ERR_KIND, "kind 0.5"},
+        {0, 1, 2e9, CV_ERR_LIGHT, "point beyond 1e9"}, {0, 1, 1e8, CV_OK, "point at 1e8"},
+        {0, 4, -1, CV_ERR_MEDIUM, "sigma_t < 0"}, {0, 4, 2e6, CV_ERR_MEDIUM, "sigma_t > 1e6"}, {0, 4, 0, CV_OK, "sigma_t 0"},
+        {0, 4, 1e6, CV_OK, "sigma_t 1e6"},
+        {0, 5, -0.01, CV_ERR_MEDIUM, "albedo < 0"}, {0, 5, 1.01, CV_ERR_MEDIUM, "albedo > 1"}, {0, 5, 1, CV_OK, "albedo 1"},
+        {0, 6, 1, CV_ERR_MEDIUM, "g 1"}, {0, 6, -1, CV_ERR_MEDIUM, "g -1"}, {0, 6, 0.999, CV_OK, "g 0.999"},
+        {0, 6, -0.999, CV_OK, "g -0.999"},
+        {0, 7, -1, CV_ERR_MEDIUM, "power < 0"}, {0, 7, 2e30, CV_ERR_MEDIUM, "power > 1e30"}, {0, 7, 0, CV_OK, "power 0"},
+        {0, 8, 0.5, CV_ERR_MEDIUM, "ms 0.5"}, {0, 8, 2, CV_ERR_MEDIUM, "ms 2"}, {0, 8, 0, CV_OK, "ms 0"},
+        {0, 9, 0, CV_ERR_MEDIUM, "octaves 0"}, {0, 9, 9, CV_ERR_MEDIUM, "octaves 9"}, {0, 9, 2.5, CV_ERR_MEDIUM, "octaves 2.5"},
+        {0, 9, 8, CV_OK, "octaves 8"},
+        {0, 10, 1.5, CV_ERR_MEDIUM, "a > 1"}, {0, 11, -0.5, CV_ERR_MEDIUM, "b < 0"}, {0, 12, 2, CV_ERR_MEDIUM, "c > 1"},
+        {0, 12, 0, CV_OK, "c 0"},
+        {0, 13, -0.1, CV_ERR_MEDIUM, "ambient < 0"}, {0, 14, -1, CV_ERR_MEDIUM, "occlusion < 0"},
+        {0, 14, 65, CV_ERR_MEDIUM, "occlusion > 64"},
+        {1, 1, 0, CV_OK, "sun (0, 20, 10)"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        double bad[CV_MEDIUM_DOUBLES];
+        memcpy(bad, m, sizeof bad);
+        if (cases[c].kind) bad[0] = CV_LIGHT_DIRECTIONAL;
+        bad[cases[c].slot] = cases[c].value;
+        int err = render_phys(&v, view, bad, 4, 4, rgb);
+        CHECK(err == cases[c].want, "physical: %s: got %d, want %d", cases[c].what, err, cases[c].want);
+    }
+    double sun0[CV_MEDIUM_DOUBLES];
+    medium_default(sun0, CV_LIGHT_DIRECTIONAL, 0, 0, 0);
+    CHECK(render_phys(&v, view, sun0, 4, 4, rgb) == CV_ERR_LIGHT, "physical: sun direction 0");
+    medium_default(sun0, CV_LIGHT_DIRECTIONAL, 1e-300, 0, 1e-300);
+    CHECK(render_phys(&v, view, sun0, 4, 4, rgb) == CV_OK, "physical: tiny sun direction normalises");
+    /* A point light inside the grid, on a sample: finite. */
+    medium_default(sun0, CV_LIGHT_POINT, 0, 0, 0);
+    view_default(view, 3, 0, 0, 0, 0, 0);
+    int e = render_phys(&v, view, sun0, 4, 4, rgb), fin = 1;
+    for (int i = 0; i < 48; i++) fin &= isfinite(rgb[i]) && rgb[i] >= 0;
+    CHECK(e == CV_OK && fin, "physical: point light inside the cloud: finite, >= 0");
+    for (int i = 0; i < 48; i++) rgb[i] = -7.0f;
+    m[9] = 0;
+    render_phys(&v, view, m, 4, 4, rgb);
+    int untouched = 1;
+    for (int i = 0; i < 48; i++) untouched &= rgb[i] == -7.0f;
+    CHECK(untouched, "physical: output untouched on error");
+    vol_free(&v);
+}
+
+/* Independent reference: the whole box, every sample, product-form trilinear weights, phase
+ * and octave constants from their definitions (pow, not running products). */
+static void ref_render_physical(const vol *v, const double *view, const double *m, int W, int H, float *out) {
+    int nmax = v->nx > v->ny ? v->nx : v->ny;
+    if (v->nz > nmax) nmax = v->nz;
+    double h = 2.0 / nmax, e[3] = {v->nx * h / 2, v->ny * h / 2, v->nz * h / 2};
+    double diag = 2 * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), ds = diag / view[10], j = view[11];
+    double F[3] = {view[3] - view[0], view[4] - view[1], view[5] - view[2]};
+    double fl = sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
+    for (int a = 0; a < 3; a++) F[a] /= fl;
+    const double *U = view + 6;
+    double R[3] = {F[1] * U[2] - F[2] * U[1], F[2] * U[0] - F[0] * U[2], F[0] * U[1] - F[1] * U[0]};
+    double rl = sqrt(R[0] * R[0] + R[1] * R[1] + R[2] * R[2]);
+    for (int a = 0; a < 3; a++) R[a] /= rl;
+    double V[3] = {R[1] * F[2] - R[2] * F[1], R[2] * F[0] - R[0] * F[2], R[0] * F[1] - R[1] * F[0]};
+    double th = tan(view[9] * PI_ / 360.0);
+    double u[3] = {m[1], m[2], m[3]}, ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (int py = 0; py < H; py++)
+        for (int px = 0; px < W; px++) {
+            double sx = (2 * (px + 0.5) / W - 1) * th, sy = (1 - 2 * (py + 0.5) / H) * th * H / W;
+            double D[3], dl = 0;
+            for (int a = 0; a < 3; a++) { D[a] = F[a] + sx * R[a] + sy * V[a]; dl += D[a] * D[a]; }
+            dl = sqrt(dl);
+            double t0 = 0, t1 = 1e300;
+            int hit = 1;
+            for (int a = 0; a < 3; a++) {
+                D[a] /= dl;
+                if (D[a] == 0) { if (fabs(view[a]) > e[a]) hit = 0; continue; }
+                double ta = (-e[a] - view[a]) / D[a], tb = (e[a] - view[a]) / D[a];
+                t0 = fmax(t0, fmin(ta, tb));
+                t1 = fmin(t1, fmax(ta, tb));
+            }
+            double Tv = 1, C = 0;
+            for (int k = 0; hit && t0 <= t1 && (k + j) * ds <= t1 && Tv >= 0.005; k++) {
+                double t = (k + j) * ds;
+                if (t < t0) continue;
+                double x[3], tc[3];
+                for (int a = 0; a < 3; a++) { x[a] = view[a] + t * D[a]; tc[a] = (x[a] + e[a]) / (2 * e[a]); }
+                double rho = ref_sample(v, v->rho, tc), T = ref_sample(v, v->light, tc);
+                double alpha = 1 - exp(-m[4] * rho * ds);
+                double E, c;
+                if (m[0] == CV_LIGHT_POINT) {
+                    double r[3] = {x[0] - m[1], x[1] - m[2], x[2] - m[3]};
+                    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                    E = m[7] / fmax(r2, CV_MEDIUM_MIN_R2);
+                    c = r2 > 0 ? -(r[0] * D[0] + r[1] * D[1] + r[2] * D[2]) / sqrt(r2) : 0;
+                } else {
+                    E = m[7];
+                    c = (u[0] * D[0] + u[1] * D[1] + u[2] * D[2]) / ul; /* travel -u, toward camera -D */
+                }
+                double S = m[5] * (E * octave_sum(m, T, c) + m[13] * (m[14] == 0 ? 1 : T > 0 ? pow(T, m[14]) : 0));
+                C += Tv * alpha * S;
+                Tv *= 1 - alpha;
+            }
+            for (int a = 0; a < 3; a++) out[3 * (py * W + px) + a] = (float)(C * view[12 + a] * view[15] + Tv * view[16 + a]);
+        }
+}
+
+static void test_physical_reference(void) {
+    const int dims[][3] = {{20, 14, 9}, {16, 16, 16}, {1, 1, 1}, {3, 40, 2}};
+    for (size_t d = 0; d < sizeof dims / sizeof dims[0]; d++) {
+        vol v = vol_new(dims[d][0], dims[d][1], dims[d][2]);
+        fill_random(&v, 0.2);
+        if (v.n == 1) v.rho[0] = 0.6f;
+        const double cams[][6] = {{3, -2.5, 1.5, 0, 0, 0}, {-0.2, 0.1, 0.15, 1, 0.3, -0.2},
+                                  {0.4, 4, -0.3, 0.2, 0, 0.1}, {0, 0, 6, 0.01, 0.02, 0}};
+        for (size_t c = 0; c < sizeof cams / sizeof cams[0]; c++) {
+            double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+            view_default(view, cams[c][0], cams[c][1], cams[c][2], cams[c][3], cams[c][4], cams[c][5]);
+            if (c == 3) { view[6] = 0; view[7] = 1; view[8] = 0; }
+            view[9] = 30 + 20 * c;
+            view[10] = c == 1 ? 37 : 100 + 50 * c;
+            view[11] = 0.25 * c;
+            view[12] = 1; view[13] = 0.8; view[14] = 0.6; view[15] = 1.5;
+            view[16] = 0.1; view[17] = 0.2; view[18] = 0.4;
+            if (c & 1) medium_default(m, CV_LIGHT_POINT, 0.2 - 0.1 * c, 0.3, 2.5 - c);
+            else medium_default(m, CV_LIGHT_DIRECTIONAL, 1, 0.5 * c - 1, 0.3);
+            m[4] = 4 + 5 * c; m[6] = c == 2 ? -0.3 : 0.6; m[9] = 2 + c; m[14] = 0.25 * c;
+            const int W = 23, H = 17;
+            float a[3 * 23 * 17], b[3 * 23 * 17];
+            int err = render_phys(&v, view, m, W, H, a);
+            ref_render_physical(&v, view, m, W, H, b);
+            double worst = 0;
+            int lit = 0;
+            for (int p = 0; p < 3 * W * H; p++) {
+                worst = fmax(worst, fabs((double)a[p] - b[p]) / fmax(1.0, fabs(b[p])));
+                if (p % 3 == 2 && fabs(a[p] - 0.4f) > 1e-3) lit++;
+            }
+            CHECK(err == CV_OK && worst < 2e-6 && lit > 0,
+                  "physical matches the brute-force reference: dims %d %d %d camera %zu: max rel. diff %g, %d cloud pixels",
+                  v.nx, v.ny, v.nz, c, worst, lit);
+        }
+        vol_free(&v);
+    }
+    /* Empty volume: the background exactly. */
+    vol e = vol_new(5, 6, 7);
+    double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+    view_default(view, 2, -3, 1, 0, 0, 0);
+    view[16] = 0.2; view[17] = 0.4; view[18] = 0.6;
+    medium_default(m, CV_LIGHT_DIRECTIONAL, 1, 1, 1);
+    float rgb[3 * 9 * 7];
+    int err = render_phys(&e, view, m, 9, 7, rgb), ok = err == CV_OK;
+    for (int p = 0; p < 63; p++) ok &= rgb[3 * p] == 0.2f && rgb[3 * p + 1] == 0.4f && rgb[3 * p + 2] == 0.6f;
+    CHECK(ok, "physical: empty volume is the background exactly");
+    vol_free(&e);
+}
+
 static double now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -511,6 +955,11 @@ int main(int argc, char **argv) {
     test_orientation();
     test_symmetry();
     test_reference();
+    test_phase();
+    test_slab();
+    test_physical_relations();
+    test_physical_errors();
+    test_physical_reference();
     printf("render: %d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }

@@ -107,3 +107,13 @@ test('openGrid reads raw files with dims and type, refuses them without', async 
   await assert.rejects(openGrid(new Uint8Array(8), 'cloud.raw', { dims: [2, 2, 2], type: 'int32' }), GridError);
   await assert.rejects(openGrid(new Uint8Array(9), 'cloud.raw', { dims: [2, 2, 2], type: 'uint8' }), /longer/);
 });
+
+test('densityOf: integer grids become 0..1 densities, float grids stay as stored', async () => {
+  const { densityOf } = await import('../../dist/formats/grid.js');
+  assert.deepEqual([...densityOf({ data: new Float32Array([0, 51, 255]), valueType: 'uint8' })], [0, Math.fround(51 / 255), 1]);
+  assert.deepEqual([...densityOf({ data: new Float32Array([0, 65535]), valueType: 'uint16' })], [0, 1]);
+  const f = new Float32Array([0.5, 2, NaN]);
+  const d = densityOf({ data: f, valueType: 'float32' });
+  assert.notEqual(d, f, 'a copy');
+  assert.deepEqual([...d], [0.5, 2, NaN]);
+});

@@ -28,6 +28,15 @@ export class Panel {
   private manual: HTMLInputElement;
   private lod: HTMLInputElement;
   private up: HTMLSelectElement;
+  private model: HTMLSelectElement;
+  private sigma: HTMLInputElement;
+  private sigmaText: HTMLSpanElement;
+  private albedo: HTMLInputElement;
+  private g: HTMLInputElement;
+  private ms: HTMLInputElement;
+  private ambient: HTMLInputElement;
+  private exposure: HTMLInputElement;
+  private physicalBox: HTMLDivElement;
   private sample: HTMLSelectElement;
   readonly linkNote: HTMLParagraphElement;
   readonly source: HTMLParagraphElement;
@@ -43,7 +52,27 @@ export class Panel {
     this.distText = el('span', { class: 'hint' });
     this.color = el('input', { type: 'color' });
     this.intensity = el('input', { type: 'range', min: 0, max: 3, step: 0.01 });
-    const model = select([['thesis', 'Thesis (Walkington 2004)']], 'thesis');
+    this.model = select([['physical', 'Physical (Beer-Lambert, single + multiple scattering)'],
+      ['thesis', 'Thesis: the 2004 method (Walkington)'], ['thesis-physical', 'Thesis scheme with Beer-Lambert'],
+      ['exact', 'Exact ray-marched reference (slow)']], view.state.model);
+    this.model.onchange = () => view.setState({ model: this.model.value as ViewState['model'] });
+    const slider = (min: number, max: number, step: number) => el('input', { type: 'range', min, max, step });
+    this.sigma = slider(0, 3, 0.01);
+    this.sigma.oninput = () => view.setState({ sigmaT: Number((10 ** Number(this.sigma.value)).toPrecision(3)) });
+    this.albedo = slider(0, 1, 0.01);
+    this.albedo.oninput = () => view.setState({ albedo: Number(this.albedo.value) });
+    this.g = slider(-0.9, 0.9, 0.01);
+    this.g.oninput = () => view.setState({ g: Number(this.g.value) });
+    this.ms = el('input', { type: 'checkbox' });
+    this.ms.onchange = () => view.setState({ ms: this.ms.checked });
+    this.ambient = slider(0, 1, 0.01);
+    this.ambient.oninput = () => view.setState({ ambient: Number(this.ambient.value) });
+    this.exposure = slider(-2, 2, 0.01);
+    this.exposure.oninput = () => view.setState({ exposure: Number((2 ** Number(this.exposure.value)).toPrecision(3)) });
+    this.sigmaText = el('span', { class: 'hint' });
+    this.physicalBox = el('div', {}, labelled('extinction sigma_t', this.sigma), this.sigmaText,
+      labelled('albedo', this.albedo), labelled('phase g', this.g), labelled('multiple scattering', this.ms),
+      labelled('sky ambient', this.ambient), labelled('exposure', this.exposure));
     this.order = select(ORDERS.map((o) => [o, o] as const), 'radix');
     this.slices = select([['auto', 'auto (voxels on screen)'], ['thesis', 'thesis (by distance)'], ['manual', 'manual']], 'auto');
     this.manual = el('input', { type: 'number', min: 1, max: 4000, step: 10, value: 100 });
@@ -60,7 +89,7 @@ export class Panel {
       el('h2', { text: 'Light' }), labelled('kind', this.kind), labelled('distance', this.dist), this.distText,
       labelled('colour', this.color), labelled('intensity', this.intensity),
       el('p', { class: 'hint', text: 'Shift-drag or right-drag on the view moves the light around the cloud.' }),
-      el('h2', { text: 'Shading' }), labelled('model', model), labelled('order', this.order),
+      el('h2', { text: 'Shading' }), labelled('model', this.model), labelled('order', this.order), this.physicalBox,
       el('h2', { text: 'Rendering' }), labelled('slices', this.slices), labelled('manual slices', this.manual),
       labelled('half-res texture when far', this.lod), labelled('up axis', this.up),
       el('p', { class: 'hint', text: 'Drag: orbit. Wheel: zoom. Ctrl/middle-drag: pan. WASD QE: fly, arrows: look.' }),
@@ -131,6 +160,16 @@ export class Panel {
     this.color.value = toHex(s.color);
     this.intensity.value = String(s.intensity);
     this.order.value = s.order;
+    this.model.value = s.model;
+    this.order.disabled = s.model === 'physical' || s.model === 'exact';
+    this.physicalBox.hidden = s.model === 'thesis';
+    if (document.activeElement !== this.sigma) this.sigma.value = String(Math.log10(Math.max(1, s.sigmaT)));
+    this.sigmaText.textContent = `sigma_t ${s.sigmaT} per unit density per world unit`;
+    this.albedo.value = String(s.albedo);
+    this.g.value = String(s.g);
+    this.ms.checked = s.ms;
+    this.ambient.value = String(s.ambient);
+    if (document.activeElement !== this.exposure) this.exposure.value = String(Math.log2(s.exposure));
     this.slices.value = typeof s.slices === 'number' ? 'manual' : s.slices;
     if (typeof s.slices === 'number') this.manual.value = String(s.slices);
     this.lod.checked = s.lod;

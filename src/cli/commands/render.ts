@@ -1,18 +1,34 @@
 // cloudview render FILE (--light X,Y,Z | --sun X,Y,Z) --camera EX,EY,EZ -o OUT.png|OUT.pfm
 //   [--target X,Y,Z] [--up X,Y,Z] [--fov DEG] [--size WxH] [--slices N] [--jitter J]
-//   [--color R,G,B] [--intensity X] [--background R,G,B] [--no-quantize] [--model thesis]
-//   [--order quick|radix|slab] [--json]
-// Shades with the thesis model, then draws the image with the CPU reference renderer
-// (cv_render, the same math as the WebGL2 viewer).
+//   [--color R,G,B] [--intensity X] [--background R,G,B] [--no-quantize]
+//   [--model thesis|physical|exact] [--order quick|radix|slab] [--json]
+//   physical and exact only: [--irradiance E (sun) | --intensity I (point light)] [--sigma-t S]
+//   [--albedo A] [--g G] [--ms 0|1] [--octaves N] [--ambient A] [--ambient-occlusion Q]
+//   [--exposure X]
+// thesis: shades with the thesis model, then draws the emission image with the CPU reference
+// renderer (cv_render, the same math as the WebGL2 viewer). physical / exact: the model gives
+// the light's transmittance T per voxel, then cv_render_physical draws linear radiance
+// (single scattering + octave multiple scattering + sky ambient, the viewer's physical path);
+// .pfm is that radiance, .png is tone-mapped (src/render/tonemap.ts).
 import { writeFile } from 'node:fs/promises';
-import { ORDERS, RENDER_DEFAULTS, RENDER_MAX_PIXELS, RENDER_MAX_SLICES, quantize8, type Order,
-  type RenderView } from '../../core/cloudview.js';
+import { MEDIUM_DEFAULTS, MEDIUM_MAX_OCTAVES, ORDERS, RENDER_DEFAULTS, RENDER_MAX_PIXELS, RENDER_MAX_SLICES,
+  quantize8, type Core, type Light, type Medium, type Order, type RenderView } from '../../core/cloudview.js';
+import { densityOf } from '../../formats/grid.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, parseVec3, UsageError, type ParsedArgs } from '../args.js';
 import { INPUT_FLAGS, readGrid } from '../input.js';
 import { encodePfm, encodePng, toRgb8 } from '../png.js';
 import type { Output } from '../output.js';
-import { MODELS, parseLight } from './shade.js';
+import { parseLight } from './shade.js';
+import { EXPOSURE_DEFAULT, toneMapRgb8 } from '../../render/tonemap.js';
+import { quantizeHalf } from '../../render/half.js';
+
+/** thesis: the 2004 emission model; physical, exact: radiance from the light's transmittance. */
+export const RENDER_MODELS = ['thesis', 'physical', 'exact'] as const;
+type RenderModel = (typeof RENDER_MODELS)[number];
+/** Flags of the radiance path only. */
+const MEDIUM_FLAGS = ['--irradiance', '--sigma-t', '--albedo', '--g', '--ms', '--octaves', '--ambient',
+  '--ambient-occlusion', '--exposure'] as const;
 
 type Vec3 = [number, number, number];
 
@@ -64,13 +80,8 @@ function checkCamera(eye: Vec3, target: Vec3, up: Vec3): void {
   if (!(len(c) >= 1e-6)) throw new UsageError('--up must not be parallel to the view direction (--target minus --camera)');
 }
 
-export async function render(argv: readonly string[], out: Output): Promise<number> {
-  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--camera', '--target', '--up', '--fov',
-    '--size', '--slices', '--jitter', '--color', '--intensity', '--background', '-o', '--out', ...INPUT_FLAGS],
-  ['--json', '--no-quantize']);
-  const light = parseLight(args);
-  const model = oneOf('--model', flagString(args, '--model'), MODELS, 'thesis');
-  const order: Order = oneOf('--order', flagString(args, '--order'), ORDERS, 'radix');
+/** The camera, image and output flags both paths share. */
+function commonArgs(args: ParsedArgs) {
   const eye = vec(args, '--camera', undefined);
   if (!eye) throw new UsageError('missing --camera EX,EY,EZ (the eye position in world units)');
   const target = vec(args, '--target', [0, 0, 0])!;
@@ -81,7 +92,6 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
     (x) => Number.isInteger(x) && x >= 1 && x <= RENDER_MAX_SLICES, `an integer in 1..${RENDER_MAX_SLICES}`);
   const jitter = number(args, '--jitter', RENDER_DEFAULTS.jitter, (x) => x >= 0 && x < 1, 'a number in [0, 1)');
   const lightColor = nonNegative('--color', vec(args, '--color', [...RENDER_DEFAULTS.lightColor])!);
-  const lightIntensity = number(args, '--intensity', RENDER_DEFAULTS.lightIntensity, (x) => x >= 0, 'a number >= 0');
   const background = nonNegative('--background', vec(args, '--background', [...RENDER_DEFAULTS.background])!);
   const [width, height] = parseSize(flagString(args, '--size'));
   const quantize = !args.flags.has('--no-quantize');
@@ -90,10 +100,26 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
   const lower = outFile.toLowerCase();
   const format = lower.endsWith('.png') ? 'png' : lower.endsWith('.pfm') ? 'pfm' : null;
   if (!format) throw new UsageError(`-o must name a .png or .pfm file, found "${outFile}"`);
+  return { eye, target, up, fovDeg, slices, jitter, lightColor, background, width, height, quantize, outFile, format };
+}
+
+export async function render(argv: readonly string[], out: Output): Promise<number> {
+  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--camera', '--target', '--up', '--fov',
+    '--size', '--slices', '--jitter', '--color', '--intensity', '--background', '-o', '--out', ...MEDIUM_FLAGS,
+    ...INPUT_FLAGS], ['--json', '--no-quantize']);
+  const light = parseLight(args);
+  const model = oneOf('--model', flagString(args, '--model'), RENDER_MODELS, 'thesis');
+  if (model !== 'thesis') return renderRadiance(args, out, model, light);
+  for (const f of MEDIUM_FLAGS) {
+    if (args.flags.has(f)) throw new UsageError(`${f} applies to --model physical|exact, not thesis`);
+  }
+  const order: Order = oneOf('--order', flagString(args, '--order'), ORDERS, 'radix');
+  const { eye, target, up, fovDeg, slices, jitter, lightColor, background, width, height, quantize, outFile, format } = commonArgs(args);
+  const lightIntensity = number(args, '--intensity', RENDER_DEFAULTS.lightIntensity, (x) => x >= 0, 'a number >= 0');
 
   const grid = await readGrid(args);
   const core = await loadCore();
-  const density = grid.data.slice();
+  const density = densityOf(grid);
   const { replaced, clamped } = core.sanitize(density);
   const shaded = core.shadeThesis(density, grid.dims, light, order);
   let lightField = shaded.intensity;
@@ -117,6 +143,107 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
     command: 'render', file: grid.name, format: grid.format, model, order, dims: grid.dims, light,
     camera: eye, target, up, fovDeg, size: [width, height], slices, jitter, lightColor, lightIntensity,
     background, quantized: quantize, replaced, clamped, shadeMs: shaded.ms, renderMs: image.ms,
+    out: outFile, outFormat: format,
+  }, args.flags.has('--json'));
+  return 0;
+}
+
+// --- physically based radiance: --model physical|exact ------------------------------------
+
+type ShadeT = (density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number)
+  => { transmittance: Float32Array; ms?: number };
+
+/** The exact model's march step, in voxels (Core.shadeExact's stepH; 0.25 is its typical value). */
+const EXACT_STEP_VOXELS = 0.25;
+
+/** The model's transmittance function on Core, or a clear error while that model is not in
+ * this build. physical: Core.shadePhysical(density, dims, light, sigmaT); exact:
+ * Core.shadeExact(density, dims, light, sigmaT, stepH, { bricks }) with the grid's bricks. */
+function transmittanceModel(core: Core, model: Exclude<RenderModel, 'thesis'>): ShadeT {
+  const name = model === 'physical' ? 'shadePhysical' : 'shadeExact';
+  const c = core as unknown as Record<string, unknown>;
+  const fn = c[name];
+  if (typeof fn !== 'function' || (model === 'exact' && typeof c.buildBricks !== 'function')) {
+    throw new Error(`model ${model} is not built yet (Core.${name} is missing from this build); --model thesis works`);
+  }
+  if (model === 'physical') return (density, dims, light, sigmaT) => fn.call(core, density, dims, light, sigmaT);
+  return (density, dims, light, sigmaT) => {
+    const { bricks } = (c.buildBricks as (d: Float32Array, g: readonly [number, number, number]) => { bricks: Uint8Array })
+      .call(core, density, dims);
+    return fn.call(core, density, dims, light, sigmaT, EXACT_STEP_VOXELS, { bricks });
+  };
+}
+
+/** The medium flags; each value checked as cv_render_physical does, as a usage error. */
+function parseMedium(args: ParsedArgs, light: Light): Medium {
+  const d = MEDIUM_DEFAULTS;
+  const point = light.kind === 'point';
+  if (point && args.flags.has('--irradiance')) {
+    throw new UsageError('--irradiance is the sun\'s (--sun); a point light (--light) takes --intensity I (radiant intensity)');
+  }
+  if (!point && args.flags.has('--intensity')) {
+    throw new UsageError('--intensity is a point light\'s radiant intensity (--light); the sun (--sun) takes --irradiance E');
+  }
+  const big = 1e30;
+  const ms = flagString(args, '--ms');
+  if (ms !== undefined && ms !== '0' && ms !== '1') throw new UsageError(`--ms must be 0 or 1, found "${ms}"`);
+  return {
+    light,
+    irradiance: number(args, '--irradiance', d.irradiance, (x) => x >= 0 && x <= big, 'a number in [0, 1e30]'),
+    intensity: number(args, '--intensity', d.intensity, (x) => x >= 0 && x <= big, 'a number in [0, 1e30]'),
+    sigmaT: number(args, '--sigma-t', d.sigmaT, (x) => x >= 0 && x <= 1e6, 'a number in [0, 1e6]'),
+    albedo: number(args, '--albedo', d.albedo, (x) => x >= 0 && x <= 1, 'a number in [0, 1]'),
+    g: number(args, '--g', d.g, (x) => x > -1 && x < 1, 'a number in (-1, 1)'),
+    ms: ms === undefined ? d.ms : ms === '1',
+    octaves: number(args, '--octaves', d.octaves, (x) => Number.isInteger(x) && x >= 1 && x <= MEDIUM_MAX_OCTAVES,
+      `an integer in 1..${MEDIUM_MAX_OCTAVES}`),
+    ambient: number(args, '--ambient', d.ambient, (x) => x >= 0 && x <= big, 'a number in [0, 1e30]'),
+    ambientOcclusion: number(args, '--ambient-occlusion', d.ambientOcclusion, (x) => x >= 0 && x <= 64, 'a number in [0, 64]'),
+  };
+}
+
+/** The medium's numbers for --json (the light is reported on its own). */
+function mediumJson(m: Medium): Omit<Medium, 'light'> {
+  const { light: _light, ...rest } = m;
+  return rest;
+}
+
+async function renderRadiance(args: ParsedArgs, out: Output, model: Exclude<RenderModel, 'thesis'>, light: Light): Promise<number> {
+  if (args.flags.has('--order')) throw new UsageError('--order applies to --model thesis only');
+  const { eye, target, up, fovDeg, slices, jitter, lightColor, background, width, height, quantize, outFile, format } = commonArgs(args);
+  const medium = parseMedium(args, light);
+  const exposure = number(args, '--exposure', EXPOSURE_DEFAULT, (x) => x >= 0 && x <= 1e6, 'a number in [0, 1e6]');
+  if (format === 'pfm' && args.flags.has('--exposure')) {
+    throw new UsageError('--exposure tone-maps .png output; a .pfm holds linear radiance');
+  }
+
+  const core = await loadCore();
+  const shadeT = transmittanceModel(core, model);
+  const grid = await readGrid(args);
+  const density = densityOf(grid);
+  const { replaced, clamped } = core.sanitize(density);
+  const t0 = performance.now();
+  const shaded = shadeT(density, grid.dims, light, medium.sigmaT!);
+  const shadeMs = shaded.ms ?? performance.now() - t0;
+  // What the viewer's RG16F texture holds (src/render/half.ts), unless --no-quantize.
+  const rho = quantize ? quantizeHalf(density) : density;
+  const T = quantize ? quantizeHalf(shaded.transmittance) : shaded.transmittance;
+  const view: RenderView = { eye, target, up, fovDeg, slices, jitter, lightColor, lightIntensity: 1, background };
+  const image = core.renderPhysical(rho, T, grid.dims, view, medium, width, height);
+  const bytes = format === 'png' ? encodePng(width, height, toneMapRgb8(image.rgb, exposure)) : encodePfm(width, height, image.rgb);
+  await writeFile(outFile, bytes);
+
+  const power = light.kind === 'point' ? `intensity ${medium.intensity}` : `irradiance ${medium.irradiance}`;
+  out.line(`${grid.name}: ${grid.dims.join(' x ')}, ${light.kind} light at ${light.xyz.join(', ')}, ${power}`);
+  if (replaced || clamped) out.line(`  replaced ${replaced} NaN/Inf values, clamped ${clamped} values outside [0, 1]`);
+  out.line(`  ${model} model (transmittance): ${shadeMs.toFixed(2)} ms`);
+  out.line(`  medium: sigma_t ${medium.sigmaT}, albedo ${medium.albedo}, g ${medium.g}, ${medium.ms ? `${medium.octaves} octaves` : 'single scattering'}, ambient ${medium.ambient} (occlusion T^${medium.ambientOcclusion})`);
+  out.line(`  render ${width}x${height}, ${slices} slices, camera ${eye.join(',')} -> ${target.join(',')}, fov ${fovDeg}: ${image.ms.toFixed(1)} ms${quantize ? '' : ' (not quantized)'}`);
+  out.line(`  wrote ${outFile} (${format === 'png' ? `tone-mapped, exposure ${exposure}` : 'linear radiance'})`);
+  out.json({
+    command: 'render', file: grid.name, format: grid.format, model, dims: grid.dims, light, medium: mediumJson(medium),
+    camera: eye, target, up, fovDeg, size: [width, height], slices, jitter, lightColor, background,
+    exposure: format === 'png' ? exposure : null, quantized: quantize, replaced, clamped, shadeMs, renderMs: image.ms,
     out: outFile, outFormat: format,
   }, args.flags.has('--json'));
   return 0;

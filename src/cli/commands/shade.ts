@@ -1,15 +1,17 @@
-// cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis] [--order quick|radix|slab]
+// cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis|thesis-physical|physical|exact]
+//                      [--order quick|radix|slab] [--sigma-t S] [--step H]
 //                      [--field intensity|transmittance] [-o OUT.nrrd] [--json]
 import { writeFile } from 'node:fs/promises';
-import { gridStats } from '../../formats/grid.js';
+import { densityOf, gridStats } from '../../formats/grid.js';
 import { writeNrrd } from '../../formats/nrrd.js';
-import { ORDERS, type Light, type Order } from '../../core/cloudview.js';
+import { ORDERS, MEDIUM_DEFAULTS, type Light, type Order } from '../../core/cloudview.js';
+import { MODELS, shadeModel } from '../../core/models.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, parseVec3, UsageError, type ParsedArgs } from '../args.js';
 import { INPUT_FLAGS, readGrid } from '../input.js';
 import type { Output } from '../output.js';
 
-export const MODELS = ['thesis'] as const;
+export { MODELS };
 export const FIELDS = ['intensity', 'transmittance'] as const;
 
 export function parseLight(args: ParsedArgs): Light {
@@ -25,35 +27,52 @@ export function parseLight(args: ParsedArgs): Light {
 }
 
 export async function shade(argv: readonly string[], out: Output): Promise<number> {
-  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--field', '-o', '--out', ...INPUT_FLAGS], ['--json']);
+  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--field', '--sigma-t', '--step', '-o', '--out', ...INPUT_FLAGS], ['--json']);
   const light = parseLight(args);
   const model = oneOf('--model', flagString(args, '--model'), MODELS, 'thesis');
   const order: Order = oneOf('--order', flagString(args, '--order'), ORDERS, 'radix');
-  const field = oneOf('--field', flagString(args, '--field'), FIELDS, 'intensity');
+  const thesisLike = model === 'thesis' || model === 'thesis-physical';
+  const field = oneOf('--field', flagString(args, '--field'), FIELDS, thesisLike ? 'intensity' : 'transmittance');
+  if (!thesisLike && field === 'intensity') throw new UsageError(`--field intensity is the thesis models' I_K; model ${model} gives transmittance`);
+  if (!thesisLike && flagString(args, '--order') !== undefined) throw new UsageError(`--order applies to the thesis models, not ${model}`);
+  const sigmaT = positive(args, '--sigma-t', MEDIUM_DEFAULTS.sigmaT, 1e6);
+  if (model === 'thesis' && flagString(args, '--sigma-t') !== undefined) throw new UsageError('--sigma-t applies to thesis-physical, physical and exact (the thesis model has its own constant)');
+  const stepH = positive(args, '--step', 0.25, 1);
+  if (model !== 'exact' && flagString(args, '--step') !== undefined) throw new UsageError('--step applies to the exact model');
+  if (model === 'exact' && !(stepH >= 1e-3)) throw new UsageError('--step must be in [0.001, 1] voxels');
   const outFile = flagString(args, '-o') ?? flagString(args, '--out');
   if (outFile !== undefined && !outFile.endsWith('.nrrd')) throw new UsageError(`-o must name a .nrrd file, found "${outFile}"`);
 
   const grid = await readGrid(args);
   const core = await loadCore();
-  const density = grid.data.slice();
+  const density = densityOf(grid);
   const { replaced, clamped } = core.sanitize(density);
-  const result = core.shadeThesis(density, grid.dims, light, order);
-  const values = field === 'intensity' ? result.intensity : result.transmittance;
+  const result = shadeModel(core, model, density, grid.dims, light, { order, sigmaT, stepH });
+  const values = field === 'intensity' ? result.intensity! : result.transmittance;
   if (outFile !== undefined) {
     await writeFile(outFile, writeNrrd({ dims: grid.dims, data: values, spacing: grid.spacing },
-      { content: `cloudview ${model} ${field} (${light.kind} ${light.xyz.join(',')}, order ${order})` }));
+      { content: `cloudview ${model} ${field} (${light.kind} ${light.xyz.join(',')}${thesisLike ? `, order ${order}` : ''}${model !== 'thesis' ? `, sigma_t ${sigmaT}` : ''})` }));
   }
   const s = gridStats(values);
   const n = density.length;
   out.line(`${grid.name}: ${grid.dims.join(' x ')}, ${light.kind} light at ${light.xyz.join(', ')}`);
   if (replaced || clamped) out.line(`  replaced ${replaced} NaN/Inf values, clamped ${clamped} values outside [0, 1]`);
-  out.line(`  ${model} model, ${order} order: ${result.ms.toFixed(2)} ms (${(result.peakBytes / n).toFixed(2)} bytes/voxel)`);
+  out.line(`  ${model} model${thesisLike ? `, ${order} order` : ''}: ${result.ms.toFixed(2)} ms (${(result.peakBytes / n).toFixed(2)} bytes/voxel)`);
   out.line(`  ${field}: min ${s.min.toPrecision(6)}  max ${s.max.toPrecision(6)}  mean ${s.mean.toPrecision(6)}`);
   if (outFile !== undefined) out.line(`  wrote ${outFile}`);
   out.json({
-    command: 'shade', file: grid.name, format: grid.format, model, order, field, dims: grid.dims,
+    command: 'shade', file: grid.name, format: grid.format, model, order: thesisLike ? order : null, field, dims: grid.dims,
+    sigmaT: model === 'thesis' ? null : sigmaT, step: model === 'exact' ? stepH : null,
     light, ms: result.ms, replaced, clamped, bytesPerVoxel: result.peakBytes / n,
     min: s.min, max: s.max, mean: s.mean, out: outFile ?? null,
   }, args.flags.has('--json'));
   return 0;
+}
+
+function positive(args: ParsedArgs, flag: string, fallback: number, max: number): number {
+  const s = flagString(args, flag);
+  if (s === undefined) return fallback;
+  const v = Number(s);
+  if (s.trim() === '' || !Number.isFinite(v) || v < 0 || v > max) throw new UsageError(`${flag} must be a number in [0, ${max}], found "${s}"`);
+  return v;
 }
