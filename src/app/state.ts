@@ -59,7 +59,7 @@ export const DEFAULT_STATE: ViewState = {
   g: 0.6,
   ms: true,
   ambient: 0.15,
-  exposure: 1.5,
+  exposure: 2,
   tf: DEFAULT_TF,
   time: 0,
 };

@@ -7,7 +7,8 @@ import { autoTransfer } from '../app/auto-transfer.js';
 
 export { CloudView };
 
-const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'order', 'slices', 'tf', 'controls', 'jitter'] as const;
+const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'model', 'order', 'slices', 'tf',
+  'controls', 'jitter', 'sigma-t', 'albedo', 'g', 'ms', 'ambient', 'exposure'] as const;
 
 /** Reads the element's attributes through the same validation as a URL fragment. */
 function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: string[] } {
@@ -87,6 +88,13 @@ export class CloudViewElement extends HTMLElement {
     else if (name === 'slices') patch.slices = state.slices;
     else if (name === 'tf') patch.tf = state.tf;
     else if (name === 'jitter') patch.jitter = state.jitter;
+    else if (name === 'model') patch.model = state.model;
+    else if (name === 'sigma-t') patch.sigmaT = state.sigmaT;
+    else if (name === 'albedo') patch.albedo = state.albedo;
+    else if (name === 'g') patch.g = state.g;
+    else if (name === 'ms') patch.ms = state.ms;
+    else if (name === 'ambient') patch.ambient = state.ambient;
+    else if (name === 'exposure') patch.exposure = state.exposure;
     this.view.setState(patch);
   }
 }

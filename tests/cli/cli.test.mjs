@@ -106,3 +106,61 @@ test('shades the Disney cloud from the shared data (skipped without ../shared)',
   assert.deepEqual(j.dims, [126, 86, 154]);
   assert.ok(j.ms > 0 && j.max > 0);
 });
+
+test('shade --model exact under a sun along +z matches the closed-form column integral', async () => {
+  // The trilinear density along a column through voxel centres is piecewise linear, so the
+  // integral from K up to the top face is h (rho_K / 2 + sum of the voxels above) (the top voxel's
+  // half-voxel to the face is clamped to its value), which the midpoint rule at h/4 reproduces.
+  const { readNrrdFile: read } = await import('../helpers.mjs');
+  const dir = tempDir();
+  const out = join(dir, 't.nrrd');
+  const grid = join(fixtures, 'grids', 'slab32.nrrd');
+  const r = spawnCli(['shade', grid, '--sun', '0,0,1', '--model', 'exact', '--sigma-t', '3', '--step', '0.25', '-o', out, '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  const j = lastJson(r.stdout);
+  assert.equal(j.model, 'exact');
+  assert.equal(j.field, 'transmittance');
+  assert.equal(j.sigmaT, 3);
+  assert.equal(j.order, null);
+  const rho = (await read(grid)).data, T = (await read(out)).data;
+  const n = 32, h = 2 / n;
+  let worst = 0;
+  for (const [i, jj] of [[5, 7], [16, 16], [30, 2]]) {
+    let above = 0;
+    for (let k = n - 1; k >= 0; k--) {
+      const v = rho[i + n * (jj + n * k)];
+      const tau = h * (v / 2 + above);
+      const top = rho[i + n * (jj + n * (n - 1))] * h / 2; // the clamped half voxel above the top centre
+      const want = Math.exp(-3 * (tau + top));
+      worst = Math.max(worst, Math.abs(T[i + n * (jj + n * k)] - want));
+      above += v;
+    }
+  }
+  assert.ok(worst < 1e-5, `max |T - closed form| = ${worst}`);
+});
+
+test('shade --model physical and thesis-physical give transmittance; bad combinations are usage errors', () => {
+  let r = spawnCli(['shade', sphere, '--light', '30,20,40', '--model', 'physical', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  let j = lastJson(r.stdout);
+  assert.equal(j.field, 'transmittance');
+  assert.ok(j.min >= 0 && j.max <= 1 && j.min < j.max);
+  assert.ok(j.bytesPerVoxel <= 16, `physical bytes/voxel ${j.bytesPerVoxel}`);
+  r = spawnCli(['shade', sphere, '--light', '30,20,40', '--model', 'thesis-physical', '--sigma-t', '10', '--order', 'slab', '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  j = lastJson(r.stdout);
+  assert.equal(j.order, 'slab');
+  assert.equal(j.field, 'intensity');
+  for (const [argv, msg] of [
+    [['--model', 'physical', '--field', 'intensity'], /model physical gives transmittance/],
+    [['--model', 'physical', '--order', 'quick'], /--order applies to the thesis models/],
+    [['--model', 'thesis', '--sigma-t', '3'], /--sigma-t applies to/],
+    [['--model', 'physical', '--step', '0.5'], /--step applies to the exact model/],
+    [['--model', 'exact', '--step', '0'], /--step must be in/],
+    [['--model', 'physical', '--sigma-t', '-1'], /--sigma-t must be a number/],
+  ]) {
+    r = spawnCli(['shade', sphere, '--light', '30,20,40', ...argv]);
+    assert.equal(r.status, 2, `${argv.join(' ')}: ${r.stderr}`);
+    assert.match(r.stderr, msg);
+  }
+});

@@ -124,7 +124,7 @@ export function benchGrid(core: Core, g: BenchGrid, o: ModelBenchOptions): Model
     const runs: number[] = [];
     let bytes = 0, estimated = false;
     // The slow baselines get fewer repeats on big grids; every time is a median of what ran.
-    const reps = (v.order === 'quick' || v.model === 'exact') && n > 2e6 ? 1 : o.repeats;
+    const reps = n > 2e6 ? ((v.order === 'quick' || v.model === 'exact') ? 1 : Math.min(3, o.repeats)) : o.repeats;
     let natMs: number | null = null;
     if (v.model === 'exact' && !fullExact) {
       // Timed on the sample and scaled to the grid: exact's cost is per voxel.
@@ -139,12 +139,13 @@ export function benchGrid(core: Core, g: BenchGrid, o: ModelBenchOptions): Model
     } else if (v.half) {
       const half = downsample2(density, g.dims);
       const hb = core.buildBricks(half.data, half.dims).bricks;
+      // Timed: shading the half grid (the page uploads it as is and the GPU's trilinear
+      // sampling upsamples it); the upsampled T here only serves the error measurement.
       for (let r = 0; r < reps; r++) {
-        const t0 = performance.now();
         const res = core.shadePhysical(half.data, half.dims, o.light, o.sigmaT, { bricks: hb });
         T = upsampleTrilinear(res.transmittance, half.dims, g.dims);
-        runs.push(performance.now() - t0);
-        bytes = res.peakBytes / n + 4; // the half grid's buffers plus the full-size result
+        runs.push(res.ms);
+        bytes = res.peakBytes / n; // per full-resolution voxel
       }
       natMs = o.native ? nativeHalf(o, g, half) : null;
       Tsample = Float32Array.from(sample, (i) => T![i]);

@@ -6,6 +6,8 @@ export interface Series {
   points: { x: number; y: number; label?: string }[];
   /** Draw lines between points (default true). */
   line?: boolean;
+  /** Draw a marker at each point (default true). */
+  markers?: boolean;
 }
 
 export interface PlotOptions {
@@ -78,7 +80,7 @@ export function plot(series: readonly Series[], o: PlotOptions): string {
     if (s.line !== false && pts.length > 1) {
       parts.push(`<polyline fill="none" stroke="${c}" stroke-width="1.5" points="${pts.map((p) => `${fx(p.x).toFixed(1)},${fy(p.y).toFixed(1)}`).join(' ')}"/>`);
     }
-    for (const p of pts) {
+    for (const p of s.markers === false ? [] : pts) {
       parts.push(`<circle cx="${fx(p.x).toFixed(1)}" cy="${fy(p.y).toFixed(1)}" r="3.5" fill="${c}"><title>${esc(`${s.name}${p.label ? ' ' + p.label : ''}: ${p.x.toPrecision(3)}, ${p.y.toPrecision(3)}`)}</title></circle>`);
     }
     const ly = m.t + 14 + i * 18;

@@ -179,6 +179,10 @@ export async function bench(argv: readonly string[], out: Output): Promise<numbe
       rmSync(tmp, { recursive: true, force: true });
     }
   }
+  // A single suite leaves the other suite's last tables in the report.
+  if (suite === 'models' && existsSync(join(outDir, 'thesis-orders.md'))) {
+    report.unshift('## Thesis orders (point light at 0,50,0)', '', readFileSync(join(outDir, 'thesis-orders.md'), 'utf8'), '');
+  }
   const all = report.join('\n');
   writeFileSync(join(outDir, 'README.md'), `# Benchmark results\n\nWritten by \`npm run bench\` on ${new Date().toISOString()}, ${((performance.now() - t0) / 1000).toFixed(0)} s.\n\n${all}`);
   out.line('');
@@ -191,8 +195,9 @@ function writePlots(rows: readonly ModelRow[], outDir: string, paretoGrid: strin
   const variants = [...new Set(rows.map((r) => r.variant))];
   const at = rows.filter((r) => r.grid === paretoGrid && r.rmseT > 0);
   const front = paretoFront(at.map((r) => ({ x: r.wasmMs, y: r.rmseT, label: r.variant })));
-  const series: Series[] = variants.map((v) => ({ name: v, line: false, points: at.filter((r) => r.variant === v).map((r) => ({ x: r.wasmMs, y: r.rmseT })) }));
-  series.push({ name: 'Pareto front', points: front });
+  // The front first (a line under the markers), then one marker colour per model.
+  const series: Series[] = [{ name: 'Pareto front', points: front, markers: false },
+    ...variants.map((v) => ({ name: v, line: false, points: at.filter((r) => r.variant === v).map((r) => ({ x: r.wasmMs, y: r.rmseT })) }))];
   writeFileSync(join(outDir, 'pareto.svg'), plot(series, { title: `Time vs error, ${paretoGrid} (wasm)`, xLabel: 'shading ms (log)',
     yLabel: 'transmittance RMSE vs exact h/4 (log)', logX: true, logY: true }));
   const growth: Series[] = variants.map((v) => ({ name: v, points: rows.filter((r) => r.variant === v && r.grid.startsWith('procedural'))
