@@ -13,8 +13,8 @@ const arg = (name, fallback) => {
 const [W, H] = arg('--size', '480x360').split('x').map(Number);
 const outDir = arg('--out', 'bench/results');
 if (!haveChromium) {
-  console.error('bench-browser: /usr/bin/chromium not found (apt-get install chromium)');
-  process.exit(1);
+  console.error('bench-browser: skipped: /usr/bin/chromium not found (apt-get install chromium)');
+  process.exit(process.argv.includes('--require') ? 1 : 0);
 }
 
 const h = await launch();

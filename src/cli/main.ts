@@ -9,8 +9,10 @@ import { render } from './commands/render.js';
 
 export const USAGE = `usage:
   cloudview info FILE [--json] [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
-  cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis] [--order quick|radix|slab]
+  cloudview shade FILE (--light X,Y,Z | --sun X,Y,Z) [--model thesis|thesis-physical|physical|exact]
+                  [--order quick|radix|slab (thesis models)] [--sigma-t S (30)] [--step H (0.25, exact)]
                   [--field intensity|transmittance] [-o OUT.nrrd] [--json] [--dims ... --type ...]
+                  (render's radiance flags are accepted and echoed)
   cloudview render FILE (--light X,Y,Z | --sun X,Y,Z) --camera EX,EY,EZ -o OUT.png|OUT.pfm
                   [--target X,Y,Z (0,0,0)] [--up X,Y,Z (0,0,1)] [--fov DEG (50)] [--size WxH (512x512)]
                   [--slices N (100)] [--jitter J (0.5)] [--color R,G,B (1,1,1)] [--intensity X (1)]
@@ -20,7 +22,8 @@ export const USAGE = `usage:
                   [--irradiance E (3, --sun) | --intensity I (7500, --light)] [--sigma-t S (30)]
                   [--albedo A (0.9)] [--g G (0.6)] [--ms 0|1 (1)] [--octaves N (4)] [--ambient A (0.15)]
                   [--ambient-occlusion Q (0.5)] [--exposure X (1)]
-  cloudview bench [--quick] [--sizes 64,128] [--repeats N] [--out DIR]
+  cloudview bench [--quick] [--suite all|orders|models] [--sizes 32,64,128,256] [--repeats N] [--out DIR]
+                  [--no-native] [--no-real]
 
 FILE is NRRD (.nrrd, raw or gzip; uchar, ushort, float; either endianness) or raw with --dims and --type.
 --light is a point light in world units (the grid's longest side spans [-1, 1]); --sun points toward the sun.`;

@@ -146,7 +146,8 @@ export async function bench(argv: readonly string[], out: Output): Promise<numbe
   const t0 = performance.now();
   const report: string[] = [];
   if (suite !== 'models') {
-    const md = await benchOrders(core, exe, sizes.filter((s) => s <= (quick ? 64 : 256)), repeats, outDir, out);
+    // Up to 128^3: the models suite times the orders at 256^3 too (fewer repeats).
+    const md = await benchOrders(core, exe, sizes.filter((s) => s <= (quick ? 64 : 128)), repeats, outDir, out);
     report.push('## Thesis orders (point light at 0,50,0)', '', md, '');
   }
   if (suite !== 'orders') {
@@ -157,7 +158,7 @@ export async function bench(argv: readonly string[], out: Output): Promise<numbe
       const grids: BenchGrid[] = sizes.map((n) => ({ name: `procedural ${n}^3`, dims: [n, n, n], density: proceduralCloud(n, n, n) }));
       if (!args.flags.has('--no-real') && !quick) grids.push(...realGrids());
       const opts: ModelBenchOptions = { repeats, sigmaT, light, native: exe, tmp,
-        exactFullMax: 140 ** 3, imageMax: 140 ** 3, log: (l) => out.line(l) };
+        exactFullMax: 100 ** 3, imageMax: 140 ** 3, log: (l) => out.line(l) };
       const rows: ModelRow[] = [];
       for (const g of grids) rows.push(...benchGrid(core, g, opts));
       const mid = grids.find((g) => g.name === 'procedural 128^3') ?? grids[Math.min(grids.length - 1, 1)];

@@ -12,6 +12,8 @@ import { INPUT_FLAGS, readGrid } from '../input.js';
 import type { Output } from '../output.js';
 
 export { MODELS };
+/** render's radiance flags, accepted by shade too (see render --help). */
+const RADIANCE_FLAGS = ['--irradiance', '--intensity', '--albedo', '--g', '--ms', '--octaves', '--ambient', '--ambient-occlusion'];
 export const FIELDS = ['intensity', 'transmittance'] as const;
 
 export function parseLight(args: ParsedArgs): Light {
@@ -27,7 +29,8 @@ export function parseLight(args: ParsedArgs): Light {
 }
 
 export async function shade(argv: readonly string[], out: Output): Promise<number> {
-  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--field', '--sigma-t', '--step', '-o', '--out', ...INPUT_FLAGS], ['--json']);
+  const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--field', '--sigma-t', '--step', '-o', '--out',
+    ...RADIANCE_FLAGS, ...INPUT_FLAGS], ['--json']);
   const light = parseLight(args);
   const model = oneOf('--model', flagString(args, '--model'), MODELS, 'thesis');
   const order: Order = oneOf('--order', flagString(args, '--order'), ORDERS, 'radix');
@@ -38,6 +41,13 @@ export async function shade(argv: readonly string[], out: Output): Promise<numbe
   const sigmaT = positive(args, '--sigma-t', MEDIUM_DEFAULTS.sigmaT, 1e6);
   if (model === 'thesis' && flagString(args, '--sigma-t') !== undefined) throw new UsageError('--sigma-t applies to thesis-physical, physical and exact (the thesis model has its own constant)');
   const stepH = positive(args, '--step', 0.25, 1);
+  // render's light and medium flags are accepted, so that one command line serves both; they
+  // shape the radiance, not the transmittance, and are only checked and echoed here.
+  const radiance: Record<string, number> = {};
+  for (const f of RADIANCE_FLAGS) {
+    if (flagString(args, f) !== undefined) radiance[f.slice(2)] = positive(args, f, 0, 1e12);
+  }
+  if (radiance.irradiance !== undefined && light.kind === 'point') throw new UsageError('--irradiance goes with --sun; a point light takes --intensity');
   if (model !== 'exact' && flagString(args, '--step') !== undefined) throw new UsageError('--step applies to the exact model');
   if (model === 'exact' && !(stepH >= 1e-3)) throw new UsageError('--step must be in [0.001, 1] voxels');
   const outFile = flagString(args, '-o') ?? flagString(args, '--out');
@@ -62,7 +72,7 @@ export async function shade(argv: readonly string[], out: Output): Promise<numbe
   if (outFile !== undefined) out.line(`  wrote ${outFile}`);
   out.json({
     command: 'shade', file: grid.name, format: grid.format, model, order: thesisLike ? order : null, field, dims: grid.dims,
-    sigmaT: model === 'thesis' ? null : sigmaT, step: model === 'exact' ? stepH : null,
+    sigmaT: model === 'thesis' ? null : sigmaT, step: model === 'exact' ? stepH : null, radiance,
     light, ms: result.ms, replaced, clamped, bytesPerVoxel: result.peakBytes / n,
     min: s.min, max: s.max, mean: s.mean, out: outFile ?? null,
   }, args.flags.has('--json'));
