@@ -13,7 +13,10 @@ export function buildNative(main, name) {
   const outDir = join(root, 'build');
   mkdirSync(outDir, { recursive: true });
   const out = join(outDir, name);
-  const inputs = [main, ...CORE_SOURCES.map((s) => join('wasm', s)), ...CORE_HEADERS.map((h) => join('wasm', h))];
+  // The tests' shared header (tests/c/check.h) counts as an input too.
+  const local = join(dirname(main), 'check.h');
+  const inputs = [main, ...CORE_SOURCES.map((s) => join('wasm', s)), ...CORE_HEADERS.map((h) => join('wasm', h)),
+    ...(existsSync(join(root, local)) ? [local] : [])];
   const newest = Math.max(...inputs.map((f) => statSync(join(root, f)).mtimeMs));
   if (existsSync(out) && statSync(out).mtimeMs >= newest) return out;
   const cc = process.env.CC || 'cc';

@@ -8,12 +8,7 @@
 #include <string.h>
 #include "cloudview.h"
 
-static int passed = 0, failed = 0;
-#define CHECK(cond, ...)                                                      \
-    do {                                                                      \
-        if (cond) passed++;                                                   \
-        else { failed++; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } \
-    } while (0)
+#include "check.h"
 
 static const double C_THESIS = 0.375 * (1.0 - 0.88622692545275801365);
 

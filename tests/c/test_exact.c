@@ -18,12 +18,7 @@
 #include <time.h>
 #include "cloudview.h"
 
-static int passed = 0, failed = 0;
-#define CHECK(cond, ...)                                                      \
-    do {                                                                      \
-        if (cond) passed++;                                                   \
-        else { failed++; printf("FAIL %s:%d: ", __FILE__, __LINE__); printf(__VA_ARGS__); printf("\n"); } \
-    } while (0)
+#include "check.h"
 
 enum { PT = CV_LIGHT_POINT, SUN = CV_LIGHT_DIRECTIONAL };
 
