@@ -2,6 +2,7 @@
 // first, then the name's extension); add new formats to READERS.
 import { type Grid, GridError } from './grid.js';
 import { parseMitsubaVol } from './mitsuba.js';
+import { parseNetcdf3 } from './netcdf3.js';
 import { parseNrrd } from './nrrd.js';
 import { parseRaw, parseTypeOption } from './raw.js';
 
@@ -11,6 +12,10 @@ export interface OpenOptions {
   /** Value type for raw files: float32, uint8 or uint16 (or f32, u8, u16). */
   type?: string;
   endian?: 'little' | 'big';
+  /** NetCDF: the variable to read (default: QCLOUD, CLDFRA, ... or the first 3-D one). */
+  variable?: string;
+  /** NetCDF: the record (time) index, default 0. */
+  time?: number;
 }
 
 interface Reader {
@@ -32,6 +37,12 @@ const READERS: Reader[] = [
     // Magic "VOL" (unless raw --dims were given), or the extension so a bad magic gets this reader's message.
     claims: (bytes, ext, options) => ext === '.vol' || (startsWith(bytes, 'VOL') && options.dims === undefined),
     open: (bytes, name) => parseMitsubaVol(bytes, name),
+  },
+  {
+    describe: 'NetCDF-3 (.nc, classic, 64-bit offset or CDF-5)',
+    // Magic "CDF", or the extension so a bad magic (or a NetCDF-4 file) gets this reader's message.
+    claims: (bytes, ext) => startsWith(bytes, 'CDF') || ext === '.nc' || ext === '.nc3' || ext === '.cdf',
+    open: (bytes, name, options) => parseNetcdf3(bytes, name, { variable: options.variable, time: options.time }),
   },
   {
     describe: 'raw (with --dims NX,NY,NZ and --type float32|uint8|uint16)',

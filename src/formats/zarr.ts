@@ -1,0 +1,483 @@
+// Zarr v2 and v3 array reader (https://zarr-specs.readthedocs.io/). A store is a function from
+// a key ("foo/.zarray", "foo/c/0/0/0") to its bytes, so a dropped folder, a directory on disk
+// or a remote URL can each supply one. Runs in the page as well as in Node: no Node imports;
+// zlib and gzip go through DecompressionStream.
+import { type Grid, GridError, type ValueType, MAX_VOXELS, checkDims } from './grid.js';
+import { type Endian, bytesPerValue, decodeValues } from './values.js';
+
+/** Returns the bytes stored under a key, or null when there is none. */
+export type ZarrStore = (key: string) => Promise<Uint8Array | null>;
+
+export interface ReadZarrOptions {
+  /** The array inside a group ("a/b"); default: the root, else the first array listed. */
+  path?: string;
+  /** For a 4D array (time, z, y, x): which time step to read; default 0. */
+  time?: number;
+}
+
+type Compressor = 'none' | 'zlib' | 'gzip';
+
+interface ArrayMeta {
+  format: 2 | 3;
+  /** The metadata key, for messages. */
+  metaKey: string;
+  /** Prefix of every chunk key ("" or "path/"). */
+  prefix: string;
+  shape: number[];
+  chunks: number[];
+  valueType: ValueType;
+  endian: Endian;
+  compressor: Compressor;
+  fill: number;
+  /** Permutation from the stored chunk's axes to the array's (identity for C order). */
+  order: number[];
+  /** Chunk key (without prefix) for a chunk grid index. */
+  chunkKey: (idx: number[]) => string;
+  meta: Record<string, string>;
+}
+
+/** Largest decoded chunk accepted (bytes). */
+const MAX_CHUNK_BYTES = 2 ** 30;
+/** Largest metadata document accepted (bytes). */
+const MAX_JSON_BYTES = 2 ** 24;
+
+const V2_TYPES: Record<string, ValueType> = {
+  i1: 'int8', u1: 'uint8', i2: 'int16', u2: 'uint16', i4: 'int32', u4: 'uint32', f4: 'float32', f8: 'float64',
+};
+const V3_TYPES: Record<string, ValueType> = {
+  int8: 'int8', uint8: 'uint8', int16: 'int16', uint16: 'uint16', int32: 'int32', uint32: 'uint32',
+  float32: 'float32', float64: 'float64',
+};
+const SUPPORTED_V2 = '<f4, >f4, <f8, >f8, |u1, |i1, <u2, <i2, <u4, <i4 (either byte order)';
+const SUPPORTED_V3 = Object.keys(V3_TYPES).join(', ');
+
+/** A store over in-memory files: keys relative to the store root ("a/.zarray"). */
+export function zarrStoreFromFiles(files: Map<string, Uint8Array>): ZarrStore {
+  const norm = new Map<string, Uint8Array>();
+  for (const [k, v] of files) norm.set(k.replace(/\\/g, '/').replace(/^(\.\/|\/)+/, ''), v);
+  // A dropped "foo.zarr" folder gives keys "foo.zarr/..."; strip that folder when the root
+  // metadata is not at the top but is under one shared first folder.
+  const isRoot = (k: string) => k === '.zarray' || k === '.zgroup' || k === '.zmetadata' || k === 'zarr.json';
+  const keys = [...norm.keys()];
+  if (keys.length > 0 && !keys.some(isRoot)) {
+    const first = keys[0].split('/')[0];
+    const pre = `${first}/`;
+    if (keys.every((k) => k.startsWith(pre)) && keys.some((k) => isRoot(k.slice(pre.length)))) {
+      const stripped = new Map<string, Uint8Array>();
+      for (const [k, v] of norm) stripped.set(k.slice(pre.length), v);
+      return async (key) => stripped.get(key) ?? null;
+    }
+  }
+  return async (key) => norm.get(key) ?? null;
+}
+
+export async function readZarr(store: ZarrStore, name: string, options: ReadZarrOptions = {}): Promise<Grid> {
+  const file = (key: string) => (name ? `${name}/${key}` : key);
+  const get = async (key: string): Promise<Uint8Array | null> => {
+    let b: unknown;
+    try {
+      b = await store(key);
+    } catch (e) {
+      throw new GridError(file(key), 'store', `could not read (${e instanceof Error ? e.message : String(e)})`);
+    }
+    if (b === null || b === undefined) return null;
+    if (!(b instanceof Uint8Array)) throw new GridError(file(key), 'store', 'not bytes', 'Uint8Array', typeof b);
+    return b;
+  };
+  const meta = await findArray(get, file, options.path);
+  return readArray(meta, get, file, name, options.time);
+}
+
+// ---- locating the array ---------------------------------------------------------------------
+
+type Get = (key: string) => Promise<Uint8Array | null>;
+type FileOf = (key: string) => string;
+type Json = Record<string, unknown>;
+
+function show(v: unknown): string {
+  let s: string;
+  try {
+    s = typeof v === 'string' ? v : JSON.stringify(v) ?? String(v);
+  } catch {
+    s = String(v);
+  }
+  return JSON.stringify(s.length > 60 ? `${s.slice(0, 60)}...` : s);
+}
+
+function parseJson(bytes: Uint8Array, f: string): Json {
+  if (bytes.length > MAX_JSON_BYTES) {
+    throw new GridError(f, 'metadata', 'too large', `at most ${MAX_JSON_BYTES} bytes`, `${bytes.length} bytes`);
+  }
+  let v: unknown;
+  try {
+    v = JSON.parse(new TextDecoder('utf-8').decode(bytes));
+  } catch (e) {
+    throw new GridError(f, 'metadata', `not valid JSON (${e instanceof Error ? e.message : String(e)})`, 'a JSON object');
+  }
+  if (typeof v !== 'object' || v === null || Array.isArray(v)) {
+    throw new GridError(f, 'metadata', 'not a JSON object', 'a JSON object', show(v));
+  }
+  return v as Json;
+}
+
+function prefixOf(path: string): string {
+  return path === '' ? '' : `${path}/`;
+}
+
+/** The array's metadata at a path, or null when the path holds no array metadata. */
+async function arrayAt(get: Get, file: FileOf, path: string): Promise<ArrayMeta | null> {
+  const p = prefixOf(path);
+  const v2 = await get(`${p}.zarray`);
+  if (v2) return parseV2(parseJson(v2, file(`${p}.zarray`)), `${p}.zarray`, p, file);
+  const v3 = await get(`${p}zarr.json`);
+  if (v3) {
+    const j = parseJson(v3, file(`${p}zarr.json`));
+    if (j.node_type === 'group') return null;
+    return parseV3(j, `${p}zarr.json`, p, file);
+  }
+  return null;
+}
+
+async function findArray(get: Get, file: FileOf, path: string | undefined): Promise<ArrayMeta> {
+  if (path !== undefined) {
+    const clean = String(path).replace(/^\/+|\/+$/g, '');
+    const m = await arrayAt(get, file, clean);
+    if (!m) {
+      throw new GridError(file(`${prefixOf(clean)}.zarray`), 'path', 'no array here',
+        `${prefixOf(clean)}.zarray or ${prefixOf(clean)}zarr.json with node_type "array"`, 'none');
+    }
+    return m;
+  }
+  const root = await arrayAt(get, file, '');
+  if (root) return root;
+  // Consolidated metadata lists the arrays of a group.
+  const candidates: string[] = [];
+  const zmeta = await get('.zmetadata');
+  if (zmeta) {
+    const j = parseJson(zmeta, file('.zmetadata'));
+    const md = j.metadata;
+    if (typeof md === 'object' && md !== null && !Array.isArray(md)) {
+      for (const k of Object.keys(md)) {
+        if (k.endsWith('/.zarray')) candidates.push(k.slice(0, -'/.zarray'.length));
+      }
+    }
+  }
+  const v3 = await get('zarr.json');
+  if (v3) {
+    const j = parseJson(v3, file('zarr.json'));
+    const cm = j.consolidated_metadata;
+    const md = typeof cm === 'object' && cm !== null ? (cm as Json).metadata : undefined;
+    if (typeof md === 'object' && md !== null && !Array.isArray(md)) {
+      for (const [k, v] of Object.entries(md as Json)) {
+        if (typeof v === 'object' && v !== null && (v as Json).node_type === 'array') candidates.push(k);
+      }
+    }
+  }
+  for (const c of candidates) {
+    const m = await arrayAt(get, file, c.replace(/^\/+|\/+$/g, ''));
+    if (m) return m;
+  }
+  const group = v3 !== null || (await get('.zgroup')) !== null;
+  throw new GridError(file(group ? (v3 ? 'zarr.json' : '.zgroup') : '.zarray'), 'array',
+    group ? 'a group, and no array found in its consolidated metadata: give the array path'
+      : 'no Zarr array metadata at the root', '.zarray, zarr.json, or a group listing an array', 'none');
+}
+
+// ---- metadata -------------------------------------------------------------------------------
+
+function intList(j: Json, field: string, f: string): number[] {
+  const v = j[field];
+  if (!Array.isArray(v)) throw new GridError(f, field, 'missing or not a list', 'a list of positive integers', show(v));
+  if (!v.every((x) => Number.isSafeInteger(x) && (x as number) >= 1)) {
+    throw new GridError(f, field, 'each size must be a positive integer', 'integers >= 1', show(v));
+  }
+  return v as number[];
+}
+
+function readFill(v: unknown, field: string, f: string, nullOk: boolean): number {
+  if (v === null && nullOk) return 0;
+  if (typeof v === 'number' && !Number.isNaN(v)) return v;
+  if (v === 'NaN') return NaN;
+  if (v === 'Infinity') return Infinity;
+  if (v === '-Infinity') return -Infinity;
+  if (typeof v === 'boolean') return v ? 1 : 0;
+  throw new GridError(f, field, 'unsupported fill value', `a number, "NaN", "Infinity", "-Infinity"${nullOk ? ' or null' : ''}`, show(v));
+}
+
+function has(j: Json, k: string): boolean {
+  return Object.prototype.hasOwnProperty.call(j, k);
+}
+
+function parseV2(j: Json, metaKey: string, prefix: string, file: FileOf): ArrayMeta {
+  const f = file(metaKey);
+  if (has(j, 'zarr_format') && j.zarr_format !== 2) {
+    throw new GridError(f, 'zarr_format', 'unsupported version', '2', show(j.zarr_format));
+  }
+  const shape = intList(j, 'shape', f);
+  const chunks = intList(j, 'chunks', f);
+  if (chunks.length !== shape.length) {
+    throw new GridError(f, 'chunks', 'one chunk size per dimension', `${shape.length} sizes`, `${chunks.length}`);
+  }
+  const dtype = j.dtype;
+  if (typeof dtype !== 'string') throw new GridError(f, 'dtype', 'missing or not a string', SUPPORTED_V2, show(dtype));
+  const m = /^([<>|])([a-zA-Z])(\d+)$/.exec(dtype);
+  const valueType = m ? V2_TYPES[`${m[2]}${m[3]}`] : undefined;
+  if (!m || !valueType) throw new GridError(f, 'dtype', 'unsupported data type', SUPPORTED_V2, show(dtype));
+  if (m[1] === '|' && bytesPerValue(valueType) > 1) {
+    throw new GridError(f, 'dtype', 'multi-byte type without a byte order', '< or > prefix', show(dtype));
+  }
+  const endian: Endian = m[1] === '>' ? 'big' : 'little';
+  if (!has(j, 'compressor')) throw new GridError(f, 'compressor', 'missing', 'null or {"id": ...}', 'none');
+  const compressor = readV2Compressor(j.compressor, f);
+  if (!has(j, 'fill_value')) throw new GridError(f, 'fill_value', 'missing', 'a number or null', 'none');
+  const fill = readFill(j.fill_value, 'fill_value', f, true);
+  const ord = has(j, 'order') ? j.order : 'C';
+  if (ord !== 'C' && ord !== 'F') throw new GridError(f, 'order', 'unknown order', '"C" or "F"', show(ord));
+  const n = shape.length;
+  const order = ord === 'C' ? shape.map((_s, i) => i) : shape.map((_s, i) => n - 1 - i);
+  const filters = has(j, 'filters') ? j.filters : null;
+  if (filters !== null && !(Array.isArray(filters) && filters.length === 0)) {
+    const ids = Array.isArray(filters)
+      ? filters.map((x) => (typeof x === 'object' && x !== null ? String((x as Json).id) : show(x))).join(', ')
+      : show(filters);
+    throw new GridError(f, 'filters', `filters are not supported (${ids})`, 'null', show(filters));
+  }
+  const sepRaw = has(j, 'dimension_separator') ? j.dimension_separator : '.';
+  if (sepRaw !== '.' && sepRaw !== '/') throw new GridError(f, 'dimension_separator', 'unknown separator', '"." or "/"', show(sepRaw));
+  const sep = sepRaw;
+  const chunkKey = (idx: number[]) => (idx.length === 0 ? '0' : idx.join(sep));
+  return {
+    format: 2, metaKey, prefix, shape, chunks, valueType, endian, compressor, fill, order, chunkKey,
+    meta: { zarr_format: '2', dtype, compressor, order: ord, dimension_separator: sep },
+  };
+}
+
+function readV2Compressor(c: unknown, f: string): Compressor {
+  if (c === null) return 'none';
+  if (typeof c !== 'object' || Array.isArray(c)) throw new GridError(f, 'compressor', 'not an object', 'null or {"id": ...}', show(c));
+  const id = (c as Json).id;
+  if (id === 'zlib') return 'zlib';
+  if (id === 'gzip') return 'gzip';
+  throw new GridError(f, 'compressor', `compressor ${show(id)} is not supported`, 'null, zlib or gzip', show(id));
+}
+
+function parseV3(j: Json, metaKey: string, prefix: string, file: FileOf): ArrayMeta {
+  const f = file(metaKey);
+  if (j.zarr_format !== 3) throw new GridError(f, 'zarr_format', 'unsupported version', '3', show(j.zarr_format));
+  if (j.node_type !== 'array') throw new GridError(f, 'node_type', 'not an array', '"array"', show(j.node_type));
+  const shape = intList(j, 'shape', f);
+  const dt = j.data_type;
+  const valueType = typeof dt === 'string' ? V3_TYPES[dt] : undefined;
+  if (!valueType) throw new GridError(f, 'data_type', 'unsupported data type', SUPPORTED_V3, show(dt));
+  const grid = obj(j.chunk_grid, 'chunk_grid', f);
+  if (grid.name !== 'regular') throw new GridError(f, 'chunk_grid', 'unsupported chunk grid', '"regular"', show(grid.name));
+  const chunks = intList(obj(grid.configuration, 'chunk_grid.configuration', f), 'chunk_shape', f);
+  if (chunks.length !== shape.length) {
+    throw new GridError(f, 'chunk_shape', 'one chunk size per dimension', `${shape.length} sizes`, `${chunks.length}`);
+  }
+  const kenc = obj(j.chunk_key_encoding, 'chunk_key_encoding', f);
+  const kconf = kenc.configuration === undefined ? {} : obj(kenc.configuration, 'chunk_key_encoding.configuration', f);
+  let chunkKey: (idx: number[]) => string;
+  if (kenc.name === 'default' || kenc.name === 'v2') {
+    const def = kenc.name === 'default' ? '/' : '.';
+    const sep = kconf.separator === undefined ? def : kconf.separator;
+    if (sep !== '/' && sep !== '.') throw new GridError(f, 'chunk_key_encoding.separator', 'unknown separator', '"/" or "."', show(sep));
+    chunkKey = kenc.name === 'default'
+      ? (idx) => ['c', ...idx].join(sep)
+      : (idx) => (idx.length === 0 ? '0' : idx.join(sep));
+  } else {
+    throw new GridError(f, 'chunk_key_encoding', 'unsupported chunk key encoding', '"default" or "v2"', show(kenc.name));
+  }
+  if (!has(j, 'fill_value')) throw new GridError(f, 'fill_value', 'missing', 'a number', 'none');
+  const fill = readFill(j.fill_value, 'fill_value', f, false);
+  const st = j.storage_transformers;
+  if (st !== undefined && !(Array.isArray(st) && st.length === 0)) {
+    throw new GridError(f, 'storage_transformers', 'storage transformers are not supported', '[]', show(st));
+  }
+  const codecs = j.codecs;
+  if (!Array.isArray(codecs) || codecs.length === 0) {
+    throw new GridError(f, 'codecs', 'missing or empty', 'a list of codecs ending in "bytes"', show(codecs));
+  }
+  const n = shape.length;
+  let order = shape.map((_s, i) => i);
+  let endian: Endian | undefined;
+  let sawBytes = false;
+  let compressor: Compressor = 'none';
+  const names: string[] = [];
+  for (const raw of codecs) {
+    const c = obj(raw, 'codecs', f);
+    const cname = c.name;
+    if (typeof cname !== 'string') throw new GridError(f, 'codecs', 'codec without a name', '{"name": ...}', show(raw));
+    names.push(cname);
+    const conf = c.configuration === undefined ? {} : obj(c.configuration, `codecs.${cname}.configuration`, f);
+    if (cname === 'transpose') {
+      if (sawBytes) throw new GridError(f, 'codecs', 'transpose after bytes', 'transpose before bytes', names.join(', '));
+      const o = conf.order;
+      if (!Array.isArray(o) || o.length !== n || !o.every((x) => Number.isSafeInteger(x) && x >= 0 && x < n)
+        || new Set(o).size !== n) {
+        throw new GridError(f, 'codecs.transpose.order', 'not a permutation of the axes', `a permutation of 0..${n - 1}`, show(o));
+      }
+      // Stacked transposes compose: stored axis i holds original axis order[o[i]].
+      order = (o as number[]).map((x) => order[x]);
+    } else if (cname === 'bytes') {
+      if (sawBytes) throw new GridError(f, 'codecs', 'two array-to-bytes codecs', 'one "bytes"', names.join(', '));
+      sawBytes = true;
+      const e = conf.endian;
+      if (e === undefined) {
+        if (bytesPerValue(valueType) > 1) throw new GridError(f, 'codecs.bytes.endian', `missing, required for ${dt}`, 'little or big', 'none');
+      } else if (e !== 'little' && e !== 'big') {
+        throw new GridError(f, 'codecs.bytes.endian', 'unknown byte order', 'little or big', show(e));
+      } else {
+        endian = e;
+      }
+    } else if (cname === 'gzip' || cname === 'zlib' || cname === 'numcodecs.zlib' || cname === 'numcodecs.gzip') {
+      if (!sawBytes) throw new GridError(f, 'codecs', `${cname} before bytes`, '"bytes" first', names.join(', '));
+      if (compressor !== 'none') throw new GridError(f, 'codecs', 'more than one compressor', 'one of gzip, zlib', names.join(', '));
+      compressor = cname.endsWith('gzip') ? 'gzip' : 'zlib';
+    } else {
+      throw new GridError(f, 'codecs', `codec "${cname}" is not supported`, 'bytes, optionally transpose, gzip or zlib', show(cname));
+    }
+  }
+  if (!sawBytes) throw new GridError(f, 'codecs', 'no "bytes" codec', 'a "bytes" codec', names.join(', '));
+  const meta: Record<string, string> = { zarr_format: '3', data_type: String(dt), codecs: names.join(', ') };
+  if (Array.isArray(j.dimension_names)) meta.dimension_names = j.dimension_names.map((d) => String(d)).join(', ');
+  return {
+    format: 3, metaKey, prefix, shape, chunks, valueType, endian: endian ?? 'little', compressor, fill, order, chunkKey, meta,
+  };
+}
+
+function obj(v: unknown, field: string, f: string): Json {
+  if (typeof v !== 'object' || v === null || Array.isArray(v)) {
+    throw new GridError(f, field, 'missing or not an object', 'a JSON object', show(v));
+  }
+  return v as Json;
+}
+
+// ---- data -----------------------------------------------------------------------------------
+
+async function readArray(m: ArrayMeta, get: Get, file: FileOf, name: string, time: number | undefined): Promise<Grid> {
+  const f = file(m.metaKey);
+  const n = m.shape.length;
+  const field = 'shape';
+  if (n < 1 || n > 4) {
+    throw new GridError(f, field, 'unsupported number of dimensions', '1 to 3, or 4 with a leading time axis', String(n));
+  }
+  let t = 0;
+  if (time !== undefined && n === 4) {
+    if (!Number.isSafeInteger(time) || time < 0 || time >= m.shape[0]) {
+      throw new GridError(f, 'time', 'time step out of range', `0 to ${m.shape[0] - 1}`, String(time));
+    }
+    t = time;
+  }
+  // The spatial axes, slowest first, padded in front to three: [Z, Y, X].
+  const lead = n === 4 ? 1 : 0;
+  const pad = 3 - (n - lead);
+  const shape3 = [...new Array<number>(pad).fill(1), ...m.shape.slice(lead)];
+  const chunk3 = [...new Array<number>(pad).fill(1), ...m.chunks.slice(lead)];
+  const dims: [number, number, number] = [shape3[2], shape3[1], shape3[0]];
+  const count = checkDims(f, field, dims);
+  const chunkCount = m.chunks.reduce((a, b) => a * b, 1);
+  const size = bytesPerValue(m.valueType);
+  if (chunkCount > MAX_VOXELS || chunkCount * size > MAX_CHUNK_BYTES) {
+    throw new GridError(f, m.format === 2 ? 'chunks' : 'chunk_shape', 'chunk too large',
+      `at most ${Math.min(MAX_VOXELS, MAX_CHUNK_BYTES / size)} values`, `${m.chunks.join('x')} = ${chunkCount}`);
+  }
+  const need = chunkCount * size;
+  // Element strides inside a decoded chunk for each array axis (stored axis i = array axis order[i]).
+  const strides = new Array<number>(n).fill(0);
+  {
+    let s = 1;
+    for (let i = n - 1; i >= 0; i--) {
+      strides[m.order[i]] = s;
+      s *= m.chunks[m.order[i]];
+    }
+  }
+  const stride3 = [...new Array<number>(pad).fill(0), ...strides.slice(lead)];
+  const tChunk = Math.floor(t / m.chunks[0]);
+  const tBase = lead ? (t - tChunk * m.chunks[0]) * strides[0] : 0;
+
+  const data = new Float32Array(count);
+  if (m.fill !== 0) data.fill(m.fill);
+  const nc = shape3.map((s, i) => Math.ceil(s / chunk3[i]));
+  const [X, Y] = [dims[0], dims[1]];
+  for (let cz = 0; cz < nc[0]; cz++) {
+    for (let cy = 0; cy < nc[1]; cy++) {
+      for (let cx = 0; cx < nc[2]; cx++) {
+        const c3 = [cz, cy, cx];
+        const idx = [...(lead ? [tChunk] : []), ...c3.slice(pad)];
+        const key = `${m.prefix}${m.chunkKey(idx)}`;
+        const raw = await get(key);
+        if (raw === null) continue;
+        const bytes = await decodeChunk(raw, m.compressor, need, file(key));
+        const vals = decodeValues(bytes, m.valueType, m.endian, chunkCount);
+        const z0 = cz * chunk3[0], y0 = cy * chunk3[1], x0 = cx * chunk3[2];
+        const z1 = Math.min(shape3[0], z0 + chunk3[0]);
+        const y1 = Math.min(shape3[1], y0 + chunk3[1]);
+        const x1 = Math.min(shape3[2], x0 + chunk3[2]);
+        const [sz, sy, sx] = stride3;
+        for (let z = z0; z < z1; z++) {
+          for (let y = y0; y < y1; y++) {
+            let src = tBase + (z - z0) * sz + (y - y0) * sy;
+            let dst = x0 + X * (y + Y * z);
+            for (let x = x0; x < x1; x++, src += sx, dst++) data[dst] = vals[src];
+          }
+        }
+      }
+    }
+  }
+  const meta: Record<string, string> = { ...m.meta, shape: m.shape.join(','), chunks: m.chunks.join(',') };
+  if (m.prefix) meta.path = m.prefix.slice(0, -1);
+  if (n === 4) meta.time = `${t} of ${m.shape[0]}`;
+  return { dims, data, valueType: m.valueType, spacing: [1, 1, 1], format: 'zarr', name, meta };
+}
+
+async function decodeChunk(raw: Uint8Array, compressor: Compressor, need: number, f: string): Promise<Uint8Array> {
+  if (compressor === 'none') {
+    if (raw.length < need) throw new GridError(f, 'chunk', 'truncated', `${need} bytes`, `${raw.length} bytes`);
+    if (raw.length > need) throw new GridError(f, 'chunk', 'longer than a chunk', `${need} bytes`, `${raw.length} bytes`);
+    return raw;
+  }
+  return inflate(raw, compressor === 'zlib' ? 'deflate' : 'gzip', need, f);
+}
+
+/** Input fed to the inflater at a time (bounds the work past a too-large output). */
+const INFLATE_SLICE = 65536;
+
+/** Inflates a chunk, which must give exactly `need` bytes; stops as soon as it would give more. */
+async function inflate(src: Uint8Array, format: 'deflate' | 'gzip', need: number, f: string): Promise<Uint8Array> {
+  const label = format === 'deflate' ? 'zlib' : 'gzip';
+  if (typeof DecompressionStream !== 'function') {
+    throw new GridError(f, 'chunk', `${label} needs DecompressionStream, which this environment lacks`);
+  }
+  const ds = new DecompressionStream(format);
+  const writer = ds.writable.getWriter();
+  void (async () => {
+    try {
+      for (let i = 0; i < src.length; i += INFLATE_SLICE) await writer.write(src.slice(i, i + INFLATE_SLICE));
+      await writer.close();
+    } catch {
+      // The readable side reports the error.
+    }
+  })();
+  const reader = ds.readable.getReader();
+  const out = new Uint8Array(need);
+  let total = 0;
+  try {
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) break;
+      if (total + value.length > need) {
+        throw new GridError(f, 'chunk', `${label} data inflates to more than a chunk holds`, `${need} bytes`, `over ${need} bytes`);
+      }
+      out.set(value, total);
+      total += value.length;
+    }
+  } catch (e) {
+    reader.cancel().catch(() => undefined);
+    if (e instanceof GridError) throw e;
+    throw new GridError(f, 'chunk', `corrupt or truncated ${label} data (${e instanceof Error ? e.message : String(e)})`,
+      `${need} bytes after inflating`, `${total} bytes, then an error`);
+  }
+  if (total < need) throw new GridError(f, 'chunk', `truncated ${label} data`, `${need} bytes after inflating`, `${total} bytes`);
+  return out;
+}
