@@ -9,7 +9,7 @@ import { flagString, type ParsedArgs, UsageError } from './args.js';
 /** Largest file the CLI reads into memory (the wasm heap is 4 GiB at most). */
 const MAX_FILE_BYTES = 2 ** 31;
 
-export const INPUT_FLAGS = ['--dims', '--type', '--endian'] as const;
+export const INPUT_FLAGS = ['--dims', '--type', '--endian', '--var', '--time'] as const;
 
 export async function readGrid(args: ParsedArgs): Promise<Grid> {
   const file = args.positional[0];
@@ -32,9 +32,15 @@ export async function readGrid(args: ParsedArgs): Promise<Grid> {
     throw new UsageError(`--endian must be little or big, found "${endian}"`);
   }
   if (type !== undefined && dims === undefined) throw new UsageError('--type needs --dims NX,NY,NZ');
+  const variable = flagString(args, '--var');
+  const timeText = flagString(args, '--time');
+  const time = timeText === undefined ? undefined : Number(timeText);
+  if (time !== undefined && !(Number.isInteger(time) && time >= 0)) throw new UsageError(`--time must be a 0-based integer, found "${timeText}"`);
   return openGrid(bytes, basename(file), {
     dims: dims !== undefined ? parseDimsOption(dims) : undefined,
     type: type !== undefined ? parseTypeOption(type) : undefined,
     endian: endian as 'little' | 'big' | undefined,
+    variable,
+    time,
   });
 }

@@ -447,6 +447,8 @@ export function parseNetcdf3(bytes: Uint8Array, name: string, options: Netcdf3Op
     type: v.type.name,
     times: String(ntimes),
     dimensions: v.dimIds.map((id) => h.dims[id].name).join(','),
+    // Every variable's name, for a variable picker and `info --json`.
+    variables: h.vars.map((x) => x.name).join(','),
   };
   if (v.isRecord || fixedTime) meta.time = String(time);
   const units = v.attrs.get('units')?.text;

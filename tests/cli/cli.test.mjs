@@ -164,3 +164,28 @@ test('shade --model physical and thesis-physical give transmittance; bad combina
     assert.match(r.stderr, msg);
   }
 });
+
+const wrfClassic = join(root, '..', 'shared', 'data', 'real', 'wrf_katrina_wrfpython', 'ci_test_file_classic.nc');
+test('info --var/--time on a WRF NetCDF-3 file lists variables, units and times (skipped without ../shared)', { skip: !existsSync(wrfClassic) }, () => {
+  let r = spawnCli(['info', wrfClassic, '--json']);
+  assert.equal(r.status, 0, r.stderr);
+  let j = lastJson(r.stdout);
+  assert.equal(j.format, 'netcdf3');
+  assert.equal(j.variable, 'QCLOUD');
+  assert.ok(j.variables.includes('QRAIN') && j.variables.includes('PHB'));
+  assert.deepEqual(j.dims, [48, 48, 14]);
+  assert.equal(j.times, 4);
+  assert.equal(j.units, 'kg kg-1');
+  assert.deepEqual(j.spacing.slice(0, 2), [10000, 10000]);
+  // QCLOUD at 18Z (time 2): the sidecar JSON of the raw copy states min 0, max 0.0013983792...
+  r = spawnCli(['info', wrfClassic, '--var', 'QCLOUD', '--time', '2', '--json']);
+  j = lastJson(r.stdout);
+  assert.equal(j.min, 0);
+  assert.ok(Math.abs(j.max - 0.0013983792159706354) < 1e-12, `max ${j.max}`);
+  r = spawnCli(['info', wrfClassic, '--time', '9']);
+  assert.equal(r.status, 1);
+  assert.match(r.stderr, /time/);
+  r = spawnCli(['info', wrfClassic, '--time', '-1']);
+  assert.equal(r.status, 2);
+  assert.match(r.stderr, /--time must be a 0-based integer/);
+});

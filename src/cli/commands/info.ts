@@ -8,8 +8,12 @@ export async function info(argv: readonly string[], out: Output): Promise<number
   const args = parseArgs(argv, INPUT_FLAGS, ['--json']);
   const grid = await readGrid(args);
   const s = gridStats(grid.data);
+  // Multi-variable files (NetCDF) list their variables; single-field formats have one.
+  const m = grid.meta;
   const result = {
     command: 'info', file: grid.name, format: grid.format, dims: grid.dims, valueType: grid.valueType,
+    variables: m.variables ? m.variables.split(',') : [m.variable ?? 'density'],
+    variable: m.variable ?? 'density', units: m.units ?? null, times: m.times ? Number(m.times) : 1,
     spacing: grid.spacing, min: s.min, max: s.max, mean: s.mean, nonEmpty: s.nonEmpty, nonFinite: s.nonFinite,
   };
   out.line(`${grid.name}: ${grid.format}, ${grid.dims.join(' x ')} ${grid.valueType}, spacing ${grid.spacing.join(', ')}`);
