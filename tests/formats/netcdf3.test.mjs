@@ -4,6 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
 import { parseNetcdf3, listNetcdf3 } from '../../dist/formats/netcdf3.js';
 import { GridError, MAX_VOXELS } from '../../dist/formats/grid.js';
 import { openGrid } from '../../dist/formats/open.js';
@@ -372,7 +373,7 @@ test('openGrid picks the NetCDF-3 reader by magic and by extension, with variabl
 // 3.3 MB, so it is not copied into tests/fixtures; read from the shared data folder when present.
 // Expected statistics of QCLOUD at time 2 (48x48x14), from QCLOUD_t2_48x48x14_f32le.json
 // (computed by the data set's producer, not by this reader).
-const REAL = '/work/shared/data/real/wrf_katrina_wrfpython/';
+const REAL = fileURLToPath(new URL('../../../shared/data/real/wrf_katrina_wrfpython/', import.meta.url)); // ../shared beside the repo
 const realFile = `${REAL}ci_test_file_classic.nc`;
 const EXPECTED = { min: 0, max: 0.0013983792159706354, nonzeroFraction: 0.043092757936507936 };
 
