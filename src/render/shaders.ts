@@ -14,6 +14,17 @@ void main() {
 
 export const MAX_STEPS = 4096;
 
+/** Both paths' ray: the CPU reference's camera convention, and the span [t0, t1] of the ray
+ * inside the non-empty sub-box (the slab method; t0 >= 0 so the camera may be inside). */
+const RAY_SETUP = `  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
+  vec3 dir = normalize(uForward + s.x * uRight + s.y * uUp);
+  vec3 safe = mix(dir, vec3(1e-12), equal(dir, vec3(0.0)));
+  vec3 inv = 1.0 / safe;
+  vec3 ta = (uSkipMin - uEye) * inv, tb = (uSkipMax - uEye) * inv;
+  vec3 tlo = min(ta, tb), thi = max(ta, tb);
+  float t0 = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
+  float t1 = min(min(thi.x, thi.y), thi.z);`;
+
 export const FRAGMENT_SHADER = `#version 300 es
 precision highp float;
 precision highp sampler3D;
@@ -42,14 +53,7 @@ float hash(vec2 p) {
 }
 
 void main() {
-  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
-  vec3 dir = normalize(uForward + s.x * uRight + s.y * uUp);
-  vec3 safe = mix(dir, vec3(1e-12), equal(dir, vec3(0.0)));
-  vec3 inv = 1.0 / safe;
-  vec3 ta = (uSkipMin - uEye) * inv, tb = (uSkipMax - uEye) * inv;
-  vec3 tlo = min(ta, tb), thi = max(ta, tb);
-  float t0 = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
-  float t1 = min(min(thi.x, thi.y), thi.z);
+${RAY_SETUP}
   vec3 C = vec3(0.0);
   float A = 0.0;
   if (t1 >= t0) {
@@ -124,14 +128,7 @@ float pow01(float x, float y) {
 }
 
 void main() {
-  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
-  vec3 dir = normalize(uForward + s.x * uRight + s.y * uUp);
-  vec3 safe = mix(dir, vec3(1e-12), equal(dir, vec3(0.0)));
-  vec3 inv = 1.0 / safe;
-  vec3 ta = (uSkipMin - uEye) * inv, tb = (uSkipMax - uEye) * inv;
-  vec3 tlo = min(ta, tb), thi = max(ta, tb);
-  float t0 = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
-  float t1 = min(min(thi.x, thi.y), thi.z);
+${RAY_SETUP}
   float C = 0.0;
   float Tv = 1.0;
   if (t1 >= t0 && uSigmaT > 0.0) {
