@@ -216,9 +216,11 @@ static int32_t make_camera(const double *view, int32_t width, int32_t height, do
     return CV_OK;
 }
 
-int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
-                  const double *view, int32_t width, int32_t height, float *rgb_out) {
-    if (!density || !light || !view || !rgb_out) return CV_ERR_NULL;
+/* The prologue both renderers share: checks the grid and image size, describes the volume
+ * (second channel: the light fraction or the transmittance) and builds the camera. */
+static int32_t setup_render(const float *density, const float *second, int32_t nx, int32_t ny,
+                            int32_t nz, const double *view, int32_t width, int32_t height,
+                            volume *vol, camera *cam, double *h_out) {
     uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     if (width < 1 || height < 1 || (int64_t)width * (int64_t)height > CV_RENDER_MAX_PIXELS) {
@@ -226,15 +228,23 @@ int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t 
     }
     int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
     const double h = 2.0 / (double)nmax;
+    vol->rho = density;
+    vol->light = second;
+    vol->nx = nx; vol->ny = ny; vol->nz = nz;
+    vol->nxy = (uint32_t)nx * (uint32_t)ny;
+    vol->e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
+    vol->inv2e = v3(1.0 / (2.0 * vol->e.x), 1.0 / (2.0 * vol->e.y), 1.0 / (2.0 * vol->e.z));
+    *h_out = h;
+    return make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol->e, vol->e)), h, cam);
+}
+
+int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
+                  const double *view, int32_t width, int32_t height, float *rgb_out) {
+    if (!density || !light || !view || !rgb_out) return CV_ERR_NULL;
     volume vol;
-    vol.rho = density;
-    vol.light = light;
-    vol.nx = nx; vol.ny = ny; vol.nz = nz;
-    vol.nxy = (uint32_t)nx * (uint32_t)ny;
-    vol.e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
-    vol.inv2e = v3(1.0 / (2.0 * vol.e.x), 1.0 / (2.0 * vol.e.y), 1.0 / (2.0 * vol.e.z));
     camera cam = {0};
-    int32_t err = make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol.e, vol.e)), h, &cam);
+    double h;
+    int32_t err = setup_render(density, light, nx, ny, nz, view, width, height, &vol, &cam, &h);
     if (err) return err;
     find_sub_box(&vol, h);
 
@@ -401,22 +411,10 @@ int32_t cv_render_physical(const float *density, const float *transmittance, int
                            int32_t ny, int32_t nz, const double *view, const double *medium,
                            int32_t width, int32_t height, float *rgb_out) {
     if (!density || !transmittance || !view || !medium || !rgb_out) return CV_ERR_NULL;
-    uint32_t n = cv_voxel_count(nx, ny, nz);
-    if (!n) return CV_ERR_DIMS;
-    if (width < 1 || height < 1 || (int64_t)width * (int64_t)height > CV_RENDER_MAX_PIXELS) {
-        return CV_ERR_IMAGE;
-    }
-    int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
-    const double h = 2.0 / (double)nmax;
     volume vol;
-    vol.rho = density;
-    vol.light = transmittance;
-    vol.nx = nx; vol.ny = ny; vol.nz = nz;
-    vol.nxy = (uint32_t)nx * (uint32_t)ny;
-    vol.e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
-    vol.inv2e = v3(1.0 / (2.0 * vol.e.x), 1.0 / (2.0 * vol.e.y), 1.0 / (2.0 * vol.e.z));
     camera cam = {0};
-    int32_t err = make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol.e, vol.e)), h, &cam);
+    double h;
+    int32_t err = setup_render(density, transmittance, nx, ny, nz, view, width, height, &vol, &cam, &h);
     if (err) return err;
     medium_t md;
     err = make_medium(medium, &md);
