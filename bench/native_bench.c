@@ -47,13 +47,13 @@ int main(int argc, char **argv) {
         double t0 = now_ms();
         int err = 0;
         if (!strcmp(model, "thesis"))
-            err = cv_shade_thesis(rho, nx, ny, nz, kind, lx, ly, lz, order, T, I, work, work_bytes);
+            err = cv_shade_thesis(rho, nx, ny, nz, NULL, kind, lx, ly, lz, order, T, I, work, work_bytes);
         else if (!strcmp(model, "thesis-physical"))
-            err = cv_shade_thesis_physical(rho, nx, ny, nz, kind, lx, ly, lz, sigma, order, T, I, work, work_bytes);
+            err = cv_shade_thesis_physical(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, order, T, I, work, work_bytes);
         else if (!strcmp(model, "physical"))
-            err = cv_shade_physical(rho, nx, ny, nz, kind, lx, ly, lz, sigma, bricks, T, work, work_bytes);
+            err = cv_shade_physical(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, bricks, T, work, work_bytes);
         else if (!strcmp(model, "exact"))
-            err = cv_shade_exact(rho, nx, ny, nz, kind, lx, ly, lz, sigma, step, bricks, NULL, 0, T);
+            err = cv_shade_exact(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, step, bricks, NULL, 0, T);
         else if (!strcmp(model, "floor"))
             err = cv_bandwidth_floor(rho, n, T);
         else { fprintf(stderr, "native_bench: unknown model %s\n", model); return 2; }

@@ -31,6 +31,11 @@ if (ex.status !== 0) failed = true;
   const ph = spawnSync(buildNative('tests/c/test_physical.c', 'test_physical'), [], { stdio: 'inherit' });
   if (ph.status !== 0) failed = true;
 }
+// per-axis voxel spacing across every model and the CPU renderer: tests/c/test_spacing.c
+{
+  const sp = spawnSync(buildNative('tests/c/test_spacing.c', 'test_spacing'), [], { stdio: 'inherit' });
+  if (sp.status !== 0) failed = true;
+}
 
 const files = walk(join(root, 'tests')).map((f) => relative(root, f));
 const only = process.argv.slice(2);

@@ -5,8 +5,12 @@
  * WebAssembly (no imports) and natively. See README.md "The model" for the equations.
  *
  * Grid convention: nx, ny, nz voxels, value index i + nx*(j + ny*k) (x fastest).
- * World frame: voxel size h = 2 / max(nx, ny, nz), grid centred at the origin, voxel centre
- * K = ((i+0.5)h - nx*h/2, (j+0.5)h - ny*h/2, (k+0.5)h - nz*h/2).
+ * World frame: the grid is a box centred at the origin whose longest side is 2. Every shading
+ * and render function takes `spacing`, the voxel's relative size per axis (s_x, s_y, s_z: any
+ * positive units, e.g. metres from the file; NULL means cubic voxels). The world voxel sizes
+ * are h_a = 2 s_a / max_b(n_b s_b), and voxel centre
+ * K = ((i+0.5)h_x - nx*h_x/2, (j+0.5)h_y - ny*h_y/2, (k+0.5)h_z - nz*h_z/2).
+ * With NULL (or equal) spacing, h = 2 / max(nx, ny, nz) on every axis.
  */
 #ifndef CLOUDVIEW_H
 #define CLOUDVIEW_H
@@ -33,7 +37,8 @@ enum {
     CV_ERR_ORDER = -4,   /* unknown processing order */
     CV_ERR_KIND = -5,    /* unknown light kind */
     CV_ERR_WORK = -6,    /* work buffer smaller than cv_thesis_work_bytes() */
-    CV_ERR_PARAM = -9    /* a model parameter (sigma_t, step, ...) is not finite or out of range */
+    CV_ERR_PARAM = -9,   /* a model parameter (sigma_t, step, ...) is not finite or out of range */
+    CV_ERR_SPACING = -10 /* spacing not finite and > 0, or its axes differ by more than 1e6 */
 };
 
 /* Light kinds. */
@@ -77,7 +82,7 @@ size_t cv_thesis_work_bytes(int32_t nx, int32_t ny, int32_t nz);
  *   work           cv_thesis_work_bytes() bytes, 8-byte aligned
  * Peak memory: density + transmittance + intensity + work = 16 bytes per voxel (+ tables). */
 CV_API(cv_shade_thesis)
-int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                         int32_t light_kind, double lx, double ly, double lz, int32_t order,
                         float *transmittance, float *intensity, void *work, size_t work_bytes);
 
@@ -85,7 +90,7 @@ int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz
  * turns eq. 3 into Beer-Lambert along the neighbour graph (sigma_t: extinction per unit density
  * per world unit, in [0, 1e6], else CV_ERR_PARAM). transmittance and intensity as above. */
 CV_API(cv_shade_thesis_physical)
-int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                                  int32_t light_kind, double lx, double ly, double lz,
                                  double sigma_t, int32_t order, float *transmittance,
                                  float *intensity, void *work, size_t work_bytes);
@@ -144,7 +149,7 @@ enum {
  * No allocation, no scratch memory. Returns CV_OK, CV_ERR_NULL, CV_ERR_DIMS, CV_ERR_VIEW or
  * CV_ERR_IMAGE (nothing is written on error). */
 CV_API(cv_render)
-int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                   const double *view, int32_t width, int32_t height, float *rgb_out);
 
 /* ---- Physically based radiance (render.c, cv_render_physical) ---------------------------
@@ -207,7 +212,7 @@ enum {
  * CV_ERR_LIGHT or CV_ERR_MEDIUM (nothing is written on error). */
 CV_API(cv_render_physical)
 int32_t cv_render_physical(const float *density, const float *transmittance, int32_t nx,
-                           int32_t ny, int32_t nz, const double *view, const double *medium,
+                           int32_t ny, int32_t nz, const double *spacing, const double *view, const double *medium,
                            int32_t width, int32_t height, float *rgb_out);
 
 /* The Henyey-Greenstein phase function p(cos, g) above (per steradian); exposed for tests.
@@ -257,7 +262,7 @@ int32_t cv_build_bricks(const float *density, int32_t nx, int32_t ny, int32_t nz
  * No allocation. Returns CV_OK, CV_ERR_NULL, CV_ERR_DIMS, CV_ERR_KIND, CV_ERR_LIGHT (not
  * finite, or a zero sun direction) or CV_ERR_PARAM; nothing is written on error. */
 CV_API(cv_shade_exact)
-int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                        int32_t light_kind, double lx, double ly, double lz, double sigma_t,
                        double step_h, const uint8_t *bricks, const uint32_t *voxels,
                        uint32_t count, float *transmittance);
@@ -298,7 +303,7 @@ CV_API(cv_physical_work_bytes)
 size_t cv_physical_work_bytes(int32_t nx, int32_t ny, int32_t nz);
 
 CV_API(cv_shade_physical)
-int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                           int32_t light_kind, double lx, double ly, double lz, double sigma_t,
                           const uint8_t *bricks, float *transmittance, void *work,
                           size_t work_bytes);

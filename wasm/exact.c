@@ -3,10 +3,11 @@
  * T_K = exp(-sigma_t * integral of rho ds) along the segment from the voxel centre K to the
  * light, rho trilinear between voxel centres with clamp-to-edge inside the box, 0 outside.
  *
- * Everything is done in voxel units: a point's voxel coordinate is q = (x + e) / h, so the box
- * is [0, n] per axis, voxel centre K is exactly (i + 0.5, j + 0.5, k + 0.5), and the trilinear
- * texel coordinate is u = q - 0.5. The ray is q(tau) = K + tau d with d a unit vector (the same
- * direction in both frames: the map is a uniform scale), so a world length is h * tau.
+ * Everything is done in voxel units: a point's voxel coordinate is q_a = (x_a + e_a) / h_a, so
+ * the box is [0, n] per axis, voxel centre K is exactly (i + 0.5, j + 0.5, k + 0.5), and the
+ * trilinear texel coordinate is u = q - 0.5. The ray is q(tau) = K + tau d with d a unit vector
+ * in voxel units (d_a proportional to the world direction's component over h_a); a voxel-unit
+ * length tau is the world length tau * |(h_a d_a)| along that ray (tau * h for cubic voxels).
  *
  * Marching: steps [m s, min((m + 1) s, tau_end)], s = step_h, rho at each step's midpoint,
  * tau_end = min(box exit, |L - K| / h) (the box exit for a sun). The steps are fixed by m alone,
@@ -181,6 +182,8 @@ static double optical_depth(const exact_t *X, const double o[3], const double d[
 /* Unit vector along (x, y, z), rescaled by the largest component first (no overflow or
  * underflow), components below CV_EXACT_TINY flushed to 0. Returns the length, or 0 when the
  * vector is zero. */
+static inline double sq(double x) { return x * x; }
+
 static double unit(double x, double y, double z, double u[3]) {
     const double mx = fmax(fabs(x), fmax(fabs(y), fabs(z)));
     if (!(mx > 0.0)) return 0.0;
@@ -202,7 +205,7 @@ static double box_exit(const exact_t *X, const double o[3], const double d[3], d
     return t; /* finite: some |d_a| >= 1/sqrt(3) */
 }
 
-int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                        int32_t light_kind, double lx, double ly, double lz, double sigma_t,
                        double step_h, const uint8_t *bricks, const uint32_t *voxels,
                        uint32_t count, float *transmittance) {
@@ -219,8 +222,23 @@ int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
         for (uint32_t c = 0; c < count; c++) if (voxels[c] >= n) return CV_ERR_PARAM;
     }
 
-    const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
-    const double h = 2.0 / (double)nmax;
+    double h[3];
+    const int32_t serr = cv_voxel_sizes(nx, ny, nz, spacing, h);
+    if (serr) return serr;
+    /* The sun in voxel units, and the world length of one voxel-unit step along it. */
+    double sun_q[3] = {0.0, 0.0, 0.0};
+    double sun_len = 0.0;
+    /* Cubic voxels keep the plain formulas (voxel-unit direction = world direction). */
+    const int cubic = h[0] == h[1] && h[1] == h[2];
+    if (light_kind == CV_LIGHT_DIRECTIONAL) {
+        if (cubic) {
+            sun_q[0] = sun[0]; sun_q[1] = sun[1]; sun_q[2] = sun[2];
+            sun_len = h[0];
+        } else {
+            unit(sun[0] / h[0], sun[1] / h[1], sun[2] / h[2], sun_q);
+            sun_len = sqrt(sq(sun_q[0] * h[0]) + sq(sun_q[1] * h[1]) + sq(sun_q[2] * h[2]));
+        }
+    }
     exact_t X;
     X.rho = density;
     X.bricks = bricks;
@@ -231,7 +249,6 @@ int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
     X.bnx = ((uint32_t)nx + CV_BRICK - 1) / CV_BRICK;
     X.bnxy = X.bnx * (((uint32_t)ny + CV_BRICK - 1) / CV_BRICK);
     X.step = step_h;
-    const double k_tau = -sigma_t * h; /* T = exp(k_tau * integral in voxel units) */
 
     const uint32_t total = voxels ? count : n;
     for (uint32_t c = 0; c < total; c++) {
@@ -240,19 +257,22 @@ int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
         const uint32_t k = idx / X.nxy, r = idx - k * X.nxy;
         const uint32_t j = r / X.nx, i = r - j * X.nx;
         const double o[3] = {(double)i + 0.5, (double)j + 0.5, (double)k + 0.5};
-        double d[3], inv[3], tend;
+        double d[3], inv[3], tend, len;
         if (light_kind == CV_LIGHT_DIRECTIONAL) {
-            d[0] = sun[0]; d[1] = sun[1]; d[2] = sun[2];
+            d[0] = sun_q[0]; d[1] = sun_q[1]; d[2] = sun_q[2];
+            len = sun_len;
             tend = box_exit(&X, o, d, inv);
         } else {
-            const double dist = unit(lx - cv_centre((int32_t)i, nx, h), ly - cv_centre((int32_t)j, ny, h),
-                                     lz - cv_centre((int32_t)k, nz, h), d);
-            if (dist == 0.0) { transmittance[c] = 1.0f; continue; } /* the light sits at K */
+            /* The light in voxel units relative to K; its distance there and in the world. */
+            const double wx = lx - cv_centre((int32_t)i, nx, h[0]), wy = ly - cv_centre((int32_t)j, ny, h[1]),
+                         wz = lz - cv_centre((int32_t)k, nz, h[2]);
+            const double dq = cubic ? unit(wx, wy, wz, d) / h[0] : unit(wx / h[0], wy / h[1], wz / h[2], d);
+            if (dq == 0.0) { transmittance[c] = 1.0f; continue; } /* the light sits at K */
+            len = cubic ? h[0] : sqrt(sq(d[0] * h[0]) + sq(d[1] * h[1]) + sq(d[2] * h[2]));
             tend = box_exit(&X, o, d, inv);
-            const double dl = dist / h;
-            if (dl < tend) tend = dl;
+            if (dq < tend) tend = dq;
         }
-        const double T = exp(k_tau * optical_depth(&X, o, d, inv, tend));
+        const double T = exp(-sigma_t * len * optical_depth(&X, o, d, inv, tend));
         transmittance[c] = (float)(T > 1.0 ? 1.0 : T);
     }
     return CV_OK;

@@ -2,6 +2,7 @@
 #ifndef CLOUDVIEW_INTERNAL_H
 #define CLOUDVIEW_INTERNAL_H
 
+#include <math.h>
 #include "cloudview.h"
 
 /* The ordering key of voxel (i, j, k) is an exact integer, the sum of three per-axis terms
@@ -16,7 +17,7 @@ typedef struct {
     int32_t nx, ny, nz;
     uint32_t n, nxy;
     double inv_nx, inv_nxy; /* 1/nx, 1/(nx*ny) for cv_decode */
-    double h;
+    double h[3]; /* world voxel sizes (cv_voxel_sizes) */
     const int64_t *ax, *ay, *az;
     int64_t kmin, kmax;
     /* Slab order only: slab index = (key - kmin) / width, clamped to [0, nslabs). */
@@ -49,6 +50,50 @@ static inline void cv_decode(const cv_keys *t, uint32_t idx, int32_t *i, int32_t
     *i = (int32_t)(r - jj * (uint32_t)t->nx);
     *j = (int32_t)jj;
     *k = (int32_t)kk;
+}
+
+/* Largest ratio between the spacing of two axes (beyond it the thin axis has no voxel volume
+ * left to shade: 1e6 is a 10 km forecast cell over a 1 cm level). */
+#define CV_SPACING_MAX_RATIO 1e6
+
+/* World voxel sizes h[3] from the caller's relative spacing (NULL: cubic voxels): the box's
+ * longest side is 2. CV_ERR_SPACING when a spacing is not finite and > 0 or the ratio between
+ * two axes exceeds CV_SPACING_MAX_RATIO. */
+static inline int32_t cv_voxel_sizes(int32_t nx, int32_t ny, int32_t nz, const double *spacing, double h[3]) {
+    const double s[3] = {spacing ? spacing[0] : 1.0, spacing ? spacing[1] : 1.0, spacing ? spacing[2] : 1.0};
+    double smin = s[0], smax = s[0];
+    for (int a = 0; a < 3; a++) {
+        if (!(s[a] > 0.0 && s[a] <= 1e300)) return CV_ERR_SPACING;
+        if (s[a] < smin) smin = s[a];
+        if (s[a] > smax) smax = s[a];
+    }
+    if (smax > smin * CV_SPACING_MAX_RATIO) return CV_ERR_SPACING;
+    /* Relative to the smallest, so n * s cannot overflow. */
+    const double r[3] = {s[0] / smin, s[1] / smin, s[2] / smin};
+    const double len[3] = {(double)nx * r[0], (double)ny * r[1], (double)nz * r[2]};
+    const double lmax = len[0] > len[1] ? (len[0] > len[2] ? len[0] : len[2]) : (len[1] > len[2] ? len[1] : len[2]);
+    /* Cubic voxels (r = 1) give exactly 2 / max(n). */
+    for (int a = 0; a < 3; a++) h[a] = 2.0 * r[a] / lmax;
+    return CV_OK;
+}
+
+/* Geometric mean of the three voxel sizes: the one length a per-voxel constant refers to
+ * (the thesis opacity exponent, thesis-physical's one-voxel Beer-Lambert). */
+static inline double cv_mean_voxel(const double h[3]) {
+    return h[0] == h[1] && h[1] == h[2] ? h[0] : cbrt(h[0] * h[1] * h[2]);
+}
+
+/* The length of one voxel along direction w: 1 / |(w_a / h_a)| for unit w, the step that
+ * advances one voxel in the voxel-index metric. Exactly h for cubic voxels (any w); the mean
+ * voxel for w = 0. Per-voxel opacities (the thesis alpha, thesis-physical's Beer-Lambert over
+ * one voxel) refer to this length. */
+static inline double cv_chord(const double h[3], double wx, double wy, double wz) {
+    if (h[0] == h[1] && h[1] == h[2]) return h[0];
+    const double mx = fmax(fabs(wx), fmax(fabs(wy), fabs(wz)));
+    if (!(mx > 0.0) || !isfinite(mx)) return cv_mean_voxel(h);
+    wx /= mx; wy /= mx; wz /= mx;
+    const double qx = wx / h[0], qy = wy / h[1], qz = wz / h[2];
+    return sqrt(wx * wx + wy * wy + wz * wz) / sqrt(qx * qx + qy * qy + qz * qz);
 }
 
 /* World coordinate of the centre of voxel i along an axis of n voxels of size h. */

@@ -183,8 +183,12 @@ static void sun_voxel_checked(const sun_t *S, const float *Gc, const float *Gp, 
     sun_finish(S->E, S->k, S->T, ge, cv_clamp_density(S->rho[idx]), idx, gout);
 }
 
-static void shade_sun(const float *rho, int32_t nx, int32_t ny, int32_t nz, const double u[3],
-                      double sigma, double h, float *T, float *G0, float *G1, const exp_table *E) {
+static void shade_sun(const float *rho, int32_t nx, int32_t ny, int32_t nz, const double uw[3],
+                      double sigma, const double h[3], float *T, float *G0, float *G1, const exp_table *E) {
+    /* The sweep works in voxel index space, where the light's direction is u_a = uw_a / h_a;
+     * a step of one voxel along a moves (rb, rc) voxels laterally and covers the world length
+     * sqrt(h_a^2 + (h_b rb)^2 + (h_c rc)^2). */
+    const double u[3] = {uw[0] / h[0], uw[1] / h[1], uw[2] / h[2]};
     sun_t S;
     S.rho = rho;
     S.T = T;
@@ -201,7 +205,7 @@ static void shade_sun(const float *rho, int32_t nx, int32_t ny, int32_t nz, cons
     const int32_t ob = rb >= 0.0 ? 0 : -1, oc = rc >= 0.0 ? 0 : -1;
     S.fb = (float)(rb - (double)ob);
     S.fc = (float)(rc - (double)oc);
-    S.k = -0.5 * sigma * h * sqrt(1.0 + rb * rb + rc * rc);
+    S.k = -0.5 * sigma * sqrt(h[a] * h[a] + h[b] * h[b] * rb * rb + h[c] * h[c] * rc * rc);
     for (int s = 0; s < 4; s++) {
         S.off[s][a] = sa;
         S.off[s][b] = ob + (s & 1);
@@ -303,7 +307,7 @@ typedef struct {
     int32_t n[3];
     ptrdiff_t st[3];
     double p[3];      /* the light in voxel index coordinates (voxel centre i is at i) */
-    double h, sigma;
+    double h[3], sigma; /* world voxel sizes */
     double rho_l;     /* trilinear density at the light (0 outside the box) */
     float *slabs;     /* nbuf slab buffers of area = n_b n_c floats (none when n_a = 1) */
     int32_t nbuf;
@@ -420,7 +424,10 @@ static void slab_row(const point_t *P, const slab_t *S, int a, int b, int c, int
     const ptrdiff_t stb = S->st_j;
     const float *rho = S->rho + (ptrdiff_t)kk * S->st_row;
     float *T = S->T + (ptrdiff_t)kk * S->st_row;
-    const double ks = -0.5 * P->sigma * P->h;
+    /* World lengths from index-space moves: squared voxel sizes along a, b, c. */
+    const double ha2 = P->h[a] * P->h[a], hb2 = P->h[b] * P->h[b], hc2 = P->h[c] * P->h[c];
+    const float hb2f = (float)hb2;
+    const double ks = -0.5 * P->sigma;
     const double dc = pc - (double)kk, adc = fabs(dc);
     const int own_c = strict_c ? adc < D : adc <= D;
     const int32_t oj0 = own_c ? S->ob0 : 1, oj1 = own_c ? S->ob1 : 0;
@@ -432,8 +439,8 @@ static void slab_row(const point_t *P, const slab_t *S, int a, int b, int c, int
             const double db = pb - (double)j;
             const float rk = cv_clamp_density(rho[(ptrdiff_t)j * stb]);
             const double sum = (double)rk + P->rho_l;
-            double te = sum > 0.0 ? exp_neg(P->E, ks * sqrt(D * D + db * db + dc * dc) * sum) : 1.0;
-            double gk = rk > 0.0f ? te * exp_neg(P->E, ks * sqrt(1.0 + db * db + dc * dc) * (double)rk) : te;
+            double te = sum > 0.0 ? exp_neg(P->E, ks * sqrt(ha2 * D * D + hb2 * db * db + hc2 * dc * dc) * sum) : 1.0;
+            double gk = rk > 0.0f ? te * exp_neg(P->E, ks * sqrt(ha2 + hb2 * db * db + hc2 * dc * dc) * (double)rk) : te;
             if (!(te >= CV_T_MIN)) te = 0.0;
             if (!(gk >= CV_T_MIN)) gk = 0.0;
             if (crow) crow[j] = (float)gk;
@@ -450,7 +457,7 @@ static void slab_row(const point_t *P, const slab_t *S, int a, int b, int c, int
     const float *p0 = S->prev + (vc0 ? (ptrdiff_t)kb * nb : 0);      /* row kb of the previous slab */
     const float *p1 = S->prev + (vc1 ? (ptrdiff_t)(kb + 1) * nb : 0); /* row kb + 1 */
     const float fcf = (float)fc;
-    const double rc2 = 1.0 + rc * rc;
+    const double rc2 = ha2 + hc2 * rc * rc;
     for (int32_t j = jc; j <= je; j++) {
         const int32_t q = j - jc, jb = tb[q];
         const float fbf = tf[q];
@@ -467,7 +474,7 @@ static void slab_row(const point_t *P, const slab_t *S, int a, int b, int c, int
         const float rk = cv_clamp_density(rho[(ptrdiff_t)j * stb]);
         float te = g, gk = g;
         if (rk > 0.0f) {
-            const double H = exp_neg(P->E, ks * sqrt(rc2 + (double)tr[q]) * (double)rk);
+            const double H = exp_neg(P->E, ks * sqrt(rc2 + (double)(hb2f * tr[q])) * (double)rk);
             const double tt = (double)g * H;
             te = (float)tt;
             gk = (float)(tt * H);
@@ -624,7 +631,7 @@ static void sweep_pyramid(const point_t *P, int a, int side) {
 
 /* ---- API ---------------------------------------------------------------------------------- */
 
-int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
+int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                           int32_t light_kind, double lx, double ly, double lz, double sigma_t,
                           const uint8_t *bricks, float *transmittance, void *work,
                           size_t work_bytes) {
@@ -647,13 +654,14 @@ int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t 
     }
     if (!(sigma_t >= 0.0 && sigma_t <= CV_PHYSICAL_MAX_SIGMA)) return CV_ERR_PARAM;
     if ((uint64_t)work_bytes < need) return CV_ERR_WORK;
+    double h[3];
+    const int32_t serr = cv_voxel_sizes(nx, ny, nz, spacing, h);
+    if (serr) return serr;
 
     if (sigma_t == 0.0) {
         for (uint32_t q = 0; q < n; q++) transmittance[q] = 1.0f;
         return CV_OK;
     }
-    const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
-    const double h = 2.0 / (double)nmax;
     exp_table E;
     exp_table_init(&E);
     if (light_kind == CV_LIGHT_DIRECTIONAL) {
@@ -668,11 +676,11 @@ int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t 
     P.T = transmittance;
     P.n[0] = nx; P.n[1] = ny; P.n[2] = nz;
     P.st[0] = 1; P.st[1] = nx; P.st[2] = (ptrdiff_t)nx * ny;
-    P.h = h;
+    P.h[0] = h[0]; P.h[1] = h[1]; P.h[2] = h[2];
     P.sigma = sigma_t;
-    P.p[0] = lx / h + 0.5 * (double)nx - 0.5;
-    P.p[1] = ly / h + 0.5 * (double)ny - 0.5;
-    P.p[2] = lz / h + 0.5 * (double)nz - 0.5;
+    P.p[0] = lx / h[0] + 0.5 * (double)nx - 0.5;
+    P.p[1] = ly / h[1] + 0.5 * (double)ny - 0.5;
+    P.p[2] = lz / h[2] + 0.5 * (double)nz - 0.5;
     P.rho_l = density_at_light(&P);
     P.E = &E;
     for (int a = 0; a < 3; a++) {

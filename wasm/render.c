@@ -50,14 +50,15 @@ typedef struct {
 typedef struct {
     vec3 eye, f, r, v;
     double tan_half, aspect; /* tan(fov / 2) and H / W */
-    double ds, jitter, exponent; /* step, sample offset, ds / h */
+    double ds, jitter;       /* step, sample offset */
+    double h[3];             /* voxel sizes: the thesis opacity exponent is ds / cv_chord(h, d) */
     int32_t max_samples;     /* per ray: more than the box can hold (a guard, never reached) */
     double col[3], bg[3];    /* colour * intensity, background */
 } camera;
 
 /* Index bounds of the voxels with clamp(rho) > 0, grown by one voxel and clipped to the grid,
  * as a world-space box. */
-static void find_sub_box(volume *vol, double h) {
+static void find_sub_box(volume *vol, const double h[3]) {
     int32_t lo[3] = {vol->nx, vol->ny, vol->nz}, hi[3] = {-1, -1, -1};
     uint32_t idx = 0;
     for (int32_t k = 0; k < vol->nz; k++) {
@@ -87,8 +88,8 @@ static void find_sub_box(volume *vol, double h) {
         int32_t a0 = lo[a] > 0 ? lo[a] - 1 : 0;
         int32_t a1 = hi[a] < n[a] - 1 ? hi[a] + 1 : n[a] - 1;
         /* Voxel i spans [i h - e, (i + 1) h - e]; the outer faces are exactly -e and e. */
-        vol->lo[a] = a0 == 0 ? -e[a] : (double)a0 * h - e[a];
-        vol->hi[a] = a1 == n[a] - 1 ? e[a] : (double)(a1 + 1) * h - e[a];
+        vol->lo[a] = a0 == 0 ? -e[a] : (double)a0 * h[a] - e[a];
+        vol->hi[a] = a1 == n[a] - 1 ? e[a] : (double)(a1 + 1) * h[a] - e[a];
     }
 }
 
@@ -141,6 +142,7 @@ static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
     double t0, t1;
     if (!vol->empty && intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) {
         const double ds = cam->ds, j = cam->jitter;
+        const double exponent = ds / cv_chord(cam->h, d.x, d.y, d.z);
         double m = ceil(t0 / ds - j);
         if (m < 0.0) m = 0.0;
         for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
@@ -163,7 +165,7 @@ static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
                                    x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
             double rho = trilinear(vol->rho, c, fx, fy, fz);
             if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
-            double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, cam->exponent);
+            double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, exponent);
             double l = trilinear(vol->light, c, fx, fy, fz);
             double wgt = (1.0 - A) * alpha;
             C += wgt * l;
@@ -178,7 +180,7 @@ static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
 }
 
 static int32_t make_camera(const double *view, int32_t width, int32_t height, double box_diagonal,
-                           double h, camera *cam) {
+                           const double h[3], camera *cam) {
     for (int i = 0; i < CV_VIEW_DOUBLES; i++) {
         if (!isfinite(view[i])) return CV_ERR_VIEW;
     }
@@ -207,7 +209,7 @@ static int32_t make_camera(const double *view, int32_t width, int32_t height, do
     cam->aspect = (double)height / (double)width;
     cam->ds = box_diagonal / slices;
     cam->jitter = jitter;
-    cam->exponent = cam->ds / h;
+    cam->h[0] = h[0]; cam->h[1] = h[1]; cam->h[2] = h[2];
     cam->max_samples = (int32_t)slices + 2;
     for (int c = 0; c < 3; c++) {
         cam->col[c] = view[12 + c] * view[15];
@@ -219,32 +221,31 @@ static int32_t make_camera(const double *view, int32_t width, int32_t height, do
 /* The prologue both renderers share: checks the grid and image size, describes the volume
  * (second channel: the light fraction or the transmittance) and builds the camera. */
 static int32_t setup_render(const float *density, const float *second, int32_t nx, int32_t ny,
-                            int32_t nz, const double *view, int32_t width, int32_t height,
-                            volume *vol, camera *cam, double *h_out) {
+                            int32_t nz, const double *spacing, const double *view, int32_t width,
+                            int32_t height, volume *vol, camera *cam, double h[3]) {
     uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     if (width < 1 || height < 1 || (int64_t)width * (int64_t)height > CV_RENDER_MAX_PIXELS) {
         return CV_ERR_IMAGE;
     }
-    int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
-    const double h = 2.0 / (double)nmax;
+    const int32_t serr = cv_voxel_sizes(nx, ny, nz, spacing, h);
+    if (serr) return serr;
     vol->rho = density;
     vol->light = second;
     vol->nx = nx; vol->ny = ny; vol->nz = nz;
     vol->nxy = (uint32_t)nx * (uint32_t)ny;
-    vol->e = v3((double)nx * h * 0.5, (double)ny * h * 0.5, (double)nz * h * 0.5);
+    vol->e = v3((double)nx * h[0] * 0.5, (double)ny * h[1] * 0.5, (double)nz * h[2] * 0.5);
     vol->inv2e = v3(1.0 / (2.0 * vol->e.x), 1.0 / (2.0 * vol->e.y), 1.0 / (2.0 * vol->e.z));
-    *h_out = h;
     return make_camera(view, width, height, 2.0 * sqrt(v3_dot(vol->e, vol->e)), h, cam);
 }
 
 int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t ny, int32_t nz,
-                  const double *view, int32_t width, int32_t height, float *rgb_out) {
+                  const double *spacing, const double *view, int32_t width, int32_t height, float *rgb_out) {
     if (!density || !light || !view || !rgb_out) return CV_ERR_NULL;
     volume vol;
     camera cam = {0};
-    double h;
-    int32_t err = setup_render(density, light, nx, ny, nz, view, width, height, &vol, &cam, &h);
+    double h[3];
+    int32_t err = setup_render(density, light, nx, ny, nz, spacing, view, width, height, &vol, &cam, h);
     if (err) return err;
     find_sub_box(&vol, h);
 
@@ -408,13 +409,13 @@ static void march_physical(const volume *vol, const camera *cam, const medium_t 
 }
 
 int32_t cv_render_physical(const float *density, const float *transmittance, int32_t nx,
-                           int32_t ny, int32_t nz, const double *view, const double *medium,
+                           int32_t ny, int32_t nz, const double *spacing, const double *view, const double *medium,
                            int32_t width, int32_t height, float *rgb_out) {
     if (!density || !transmittance || !view || !medium || !rgb_out) return CV_ERR_NULL;
     volume vol;
     camera cam = {0};
-    double h;
-    int32_t err = setup_render(density, transmittance, nx, ny, nz, view, width, height, &vol, &cam, &h);
+    double h[3];
+    int32_t err = setup_render(density, transmittance, nx, ny, nz, spacing, view, width, height, &vol, &cam, h);
     if (err) return err;
     medium_t md;
     err = make_medium(medium, &md);

@@ -136,12 +136,12 @@ static void axis_range(const int64_t *a, int32_t n, int64_t *lo, int64_t *hi) {
 /* Fills ax, ay, az and the key range for light direction/position (lx, ly, lz). */
 static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double lx, double ly,
                       double lz, int32_t kind, double *scale_out) {
-    double m = fmax(axis_max_abs(t->nx, t->h, lx, kind),
-                    fmax(axis_max_abs(t->ny, t->h, ly, kind), axis_max_abs(t->nz, t->h, lz, kind)));
+    double m = fmax(axis_max_abs(t->nx, t->h[0], lx, kind),
+                    fmax(axis_max_abs(t->ny, t->h[1], ly, kind), axis_max_abs(t->nz, t->h[2], lz, kind)));
     double scale = key_scale(m);
-    fill_axis(ax, t->nx, t->h, lx, kind, scale);
-    fill_axis(ay, t->ny, t->h, ly, kind, scale);
-    fill_axis(az, t->nz, t->h, lz, kind, scale);
+    fill_axis(ax, t->nx, t->h[0], lx, kind, scale);
+    fill_axis(ay, t->ny, t->h[1], ly, kind, scale);
+    fill_axis(az, t->nz, t->h[2], lz, kind, scale);
     t->ax = ax; t->ay = ay; t->az = az;
     t->kmin = 0; t->kmax = 0;
     axis_range(ax, t->nx, &t->kmin, &t->kmax);
@@ -210,7 +210,7 @@ static void sweep(const cv_keys *t, int slab_mode, double sigma_t_h, const float
 
 /* Both thesis variants: sigma_t < 0 selects the 2004 constants. */
 static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
-                            int32_t light_kind, double lx, double ly, double lz, double sigma_t,
+                            const double *spacing, int32_t light_kind, double lx, double ly, double lz, double sigma_t,
                             int32_t order, float *transmittance, float *intensity, void *work,
                             size_t work_bytes) {
     const uint32_t n = cv_voxel_count(nx, ny, nz);
@@ -221,6 +221,8 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
     light_t L;
     int32_t err = make_light(light_kind, lx, ly, lz, &L);
     if (err) return err;
+    double hs[3];
+    if ((err = cv_voxel_sizes(nx, ny, nz, spacing, hs)) != CV_OK) return err;
 
     /* Work layout: order[n] | ax[nx] ay[ny] az[nz] (int64) | counts[] */
     uint32_t *ord = (uint32_t *)work;
@@ -228,12 +230,12 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
     int64_t *ay = ax + nx, *az = ay + ny;
     uint32_t *counts = (uint32_t *)(az + nz);
 
-    const int32_t nmax = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
     cv_keys t = {0};
     t.nx = nx; t.ny = ny; t.nz = nz; t.n = n; t.nxy = (uint32_t)nx * (uint32_t)ny;
     t.inv_nx = 1.0 / (double)nx;
     t.inv_nxy = 1.0 / (double)t.nxy;
-    t.h = 2.0 / (double)nmax;
+    t.h[0] = hs[0]; t.h[1] = hs[1]; t.h[2] = hs[2];
+    const double hmin = fmin(hs[0], fmin(hs[1], hs[2]));
 
     double scale;
     if (order == CV_ORDER_SLAB) {
@@ -245,10 +247,10 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
             else { wx = 0.0; wy = 0.0; wz = 1.0; }
         }
         fill_keys(&t, ax, ay, az, wx, wy, wz, CV_LIGHT_DIRECTIONAL, &scale);
-        /* One voxel thick, a hair less: each per-axis term carries the rounding of a double
-         * near 2^60 (up to ~2^-53 relative), so voxels one spacing apart along an axis-aligned
-         * light must stay more than one width apart to land in different slabs. */
-        t.width = (int64_t)(t.h * scale * (1.0 - 1e-9));
+        /* One (smallest) voxel thick, a hair less: each per-axis term carries the rounding of
+         * a double near 2^60 (up to ~2^-53 relative), so voxels one spacing apart along an
+         * axis-aligned light must stay more than one width apart to land in different slabs. */
+        t.width = (int64_t)(hmin * scale * (1.0 - 1e-9));
         if (t.width < 1) t.width = 1;
         uint64_t ns = (uint64_t)((t.kmax - t.kmin) / t.width) + 1;
         uint64_t cap = (uint64_t)nx + (uint64_t)ny + (uint64_t)nz + 2;
@@ -264,20 +266,22 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
     }
 
     /* accum lives in transmittance[], alpha_avg in intensity[] until the final pass. */
-    sweep(&t, order == CV_ORDER_SLAB, sigma_t < 0.0 ? -1.0 : sigma_t * t.h, density, ord, transmittance, intensity);
+    /* thesis-physical: Beer-Lambert over one voxel along the light (from the grid centre for a
+     * point light): h for cubic voxels. */
+    sweep(&t, order == CV_ORDER_SLAB, sigma_t < 0.0 ? -1.0 : sigma_t * cv_chord(hs, L.lx, L.ly, L.lz), density,
+          ord, transmittance, intensity);
 
-    const double h = t.h;
     uint32_t idx = 0;
     for (int32_t k = 0; k < nz; k++) {
-        const double kz = cv_centre(k, nz, h);
+        const double kz = cv_centre(k, nz, hs[2]);
         for (int32_t j = 0; j < ny; j++) {
-            const double ky = cv_centre(j, ny, h);
+            const double ky = cv_centre(j, ny, hs[1]);
             for (int32_t i = 0; i < nx; i++, idx++) {
                 const float avg = intensity[idx];
                 const double rho = (double)cv_clamp_density(density[idx]);
                 transmittance[idx] = avg;
                 intensity[idx] = rho > 0.0
-                    ? (float)(-expm1(-(double)avg * rho) * (1.0 + blur(&L, cv_centre(i, nx, h), ky, kz)))
+                    ? (float)(-expm1(-(double)avg * rho) * (1.0 + blur(&L, cv_centre(i, nx, hs[0]), ky, kz)))
                     : 0.0f;
             }
         }
@@ -286,17 +290,17 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
 }
 
 int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
-                        int32_t light_kind, double lx, double ly, double lz, int32_t order,
+                        const double *spacing, int32_t light_kind, double lx, double ly, double lz, int32_t order,
                         float *transmittance, float *intensity, void *work, size_t work_bytes) {
-    return shade_thesis(density, nx, ny, nz, light_kind, lx, ly, lz, -1.0, order, transmittance,
+    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, -1.0, order, transmittance,
                         intensity, work, work_bytes);
 }
 
 int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
-                                 int32_t light_kind, double lx, double ly, double lz,
+                                 const double *spacing, int32_t light_kind, double lx, double ly, double lz,
                                  double sigma_t, int32_t order, float *transmittance,
                                  float *intensity, void *work, size_t work_bytes) {
     if (!(sigma_t >= 0.0 && sigma_t <= 1e6)) return CV_ERR_PARAM;
-    return shade_thesis(density, nx, ny, nz, light_kind, lx, ly, lz, sigma_t, order, transmittance,
+    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, sigma_t, order, transmittance,
                         intensity, work, work_bytes);
 }

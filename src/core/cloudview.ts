@@ -12,6 +12,15 @@ export interface Light {
   xyz: [number, number, number];
 }
 
+/**
+ * Relative voxel size per axis (any positive units, e.g. metres); the core scales the grid so
+ * its longest side is 2 world units. Omitted: cubic voxels.
+ */
+export type Spacing = readonly [number, number, number];
+
+/** Bytes a call reserves for its spacing (3 doubles, 8-aligned). */
+const SPACING_BYTES = 32;
+
 export const ORDERS: readonly Order[] = ['quick', 'radix', 'slab'];
 const ORDER_CODE: Record<Order, number> = { quick: 0, radix: 1, slab: 2 };
 const LIGHT_CODE: Record<LightKind, number> = { point: 0, directional: 1 };
@@ -24,6 +33,7 @@ const ERRORS: Record<number, string> = {
   [-5]: 'CV_ERR_KIND: unknown light kind',
   [-6]: 'CV_ERR_WORK: work buffer too small',
   [-9]: 'CV_ERR_PARAM: a model parameter (sigma_t, step, ...) is not finite or out of range',
+  [-10]: 'CV_ERR_SPACING: a voxel spacing is not finite and > 0, or two axes differ by more than 1e6',
   [-7]: 'CV_ERR_VIEW: a view value is not finite or out of range (eye = target, up parallel to the view, fov, slices, jitter, colours)',
   [-8]: 'CV_ERR_IMAGE: width or height < 1, or more than 2^26 pixels',
   [-16]: 'CV_ERR_MEDIUM: a medium value is not finite or out of range (sigma_t, albedo, g, power, ms, octaves, a/b/c, ambient, occlusion)',
@@ -62,6 +72,15 @@ export class Core {
     }
   }
 
+  /** Writes spacing at the 8-aligned address at or after `at`; returns its pointer, or 0 (NULL) for cubic voxels. */
+  private spacingAt(at: number, spacing: Spacing | undefined): number {
+    if (!spacing) return 0;
+    if (spacing.length !== 3) throw new CoreError('spacing', -10);
+    const p = (at + 7) & ~7;
+    new Float64Array(this.exports.memory.buffer, p, 3).set(spacing);
+    return p;
+  }
+
   private f32(ptr: number, n: number): Float32Array {
     return new Float32Array(this.exports.memory.buffer, ptr, n);
   }
@@ -88,21 +107,22 @@ export class Core {
   }
 
   shadeThesis(density: Float32Array, dims: readonly [number, number, number], light: Light,
-    order: Order): ShadeResult {
-    return this.thesisVariant('cv_shade_thesis', density, dims, light, order, (args) =>
+    order: Order, spacing?: Spacing): ShadeResult {
+    return this.thesisVariant('cv_shade_thesis', density, dims, light, order, spacing, (args) =>
       this.exports.cv_shade_thesis(...args));
   }
 
   /** thesis-physical: c = 1 and alpha_K = 1 - exp(-sigmaT rho_K h) (Beer-Lambert per voxel). */
   shadeThesisPhysical(density: Float32Array, dims: readonly [number, number, number], light: Light,
-    sigmaT: number, order: Order): ShadeResult {
-    return this.thesisVariant('cv_shade_thesis_physical', density, dims, light, order, ([d, nx, ny, nz, k, lx, ly, lz, o, t, i, w, wb]) =>
-      this.exports.cv_shade_thesis_physical(d, nx, ny, nz, k, lx, ly, lz, sigmaT, o, t, i, w, wb));
+    sigmaT: number, order: Order, spacing?: Spacing): ShadeResult {
+    return this.thesisVariant('cv_shade_thesis_physical', density, dims, light, order, spacing, ([d, nx, ny, nz, s, k, lx, ly, lz, o, t, i, w, wb]) =>
+      this.exports.cv_shade_thesis_physical(d, nx, ny, nz, s, k, lx, ly, lz, sigmaT, o, t, i, w, wb));
   }
 
   /** Shared buffer handling of the two thesis exports (same arguments, sigma_t aside). */
   private thesisVariant(fn: string, density: Float32Array, dims: readonly [number, number, number], light: Light,
-    order: Order, call: (args: [number, number, number, number, number, number, number, number, number, number, number, number, number]) => number): ShadeResult {
+    order: Order, spacing: Spacing | undefined,
+    call: (args: [number, number, number, number, number, number, number, number, number, number, number, number, number, number]) => number): ShadeResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
     if (!n) throw new CoreError(fn, -2);
@@ -112,12 +132,13 @@ export class Core {
     if (!(order in ORDER_CODE)) throw new CoreError(fn, -4);
     const work = this.thesisWorkBytes(nx, ny, nz);
     const bytes4 = (n * 4 + 15) & ~15;
-    return this.withHeap(3 * bytes4 + work + 16, (ptr) => {
+    return this.withHeap(3 * bytes4 + work + 16 + SPACING_BYTES, (ptr) => {
       const pDensity = ptr, pT = ptr + bytes4, pI = ptr + 2 * bytes4, pWork = (ptr + 3 * bytes4 + 7) & ~7;
+      const pSpacing = this.spacingAt(pWork + work, spacing);
       this.f32(pDensity, n).set(density);
       const [lx, ly, lz] = light.xyz;
       const t0 = performance.now();
-      const err = call([pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz, ORDER_CODE[order], pT, pI, pWork, work]);
+      const err = call([pDensity, nx, ny, nz, pSpacing, LIGHT_CODE[light.kind], lx, ly, lz, ORDER_CODE[order], pT, pI, pWork, work]);
       const ms = performance.now() - t0;
       if (err) throw new CoreError(fn, err);
       return {
@@ -159,7 +180,7 @@ export class Core {
    * floats, 3 per pixel, rows from the top-left, no gamma.
    */
   render(density: Float32Array, light: Float32Array, dims: readonly [number, number, number],
-    view: RenderView, width: number, height: number): RenderResult {
+    view: RenderView, width: number, height: number, spacing?: Spacing): RenderResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
     if (!n) throw new CoreError('cv_render', -2);
@@ -175,14 +196,15 @@ export class Core {
     const bytes4 = (n * 4 + 15) & ~15;
     const viewBytes = VIEW_DOUBLES * 8 + 8;
     const pixels = width * height;
-    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16, (ptr) => {
+    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16 + SPACING_BYTES, (ptr) => {
       const pDensity = ptr, pLight = ptr + bytes4, pView = (ptr + 2 * bytes4 + 7) & ~7;
       const pRgb = pView + viewBytes;
+      const pSpacing = this.spacingAt(pRgb + pixels * 12, spacing);
       this.f32(pDensity, n).set(density);
       this.f32(pLight, n).set(light);
       new Float64Array(this.exports.memory.buffer, pView, VIEW_DOUBLES).set(values);
       const t0 = performance.now();
-      const err = this.exports.cv_render(pDensity, pLight, nx, ny, nz, pView, width, height, pRgb);
+      const err = this.exports.cv_render(pDensity, pLight, nx, ny, nz, pSpacing, pView, width, height, pRgb);
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_render', err);
       return { rgb: this.f32(pRgb, 3 * pixels).slice(), ms };
@@ -199,7 +221,7 @@ export class Core {
    * The view's light colour times intensity scales the radiance; its background is radiance.
    */
   renderPhysical(density: Float32Array, transmittance: Float32Array, dims: readonly [number, number, number],
-    view: RenderView, medium: Medium, width: number, height: number): RenderResult {
+    view: RenderView, medium: Medium, width: number, height: number, spacing?: Spacing): RenderResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
     if (!n) throw new CoreError('cv_render_physical', -2);
@@ -216,15 +238,16 @@ export class Core {
     const bytes4 = (n * 4 + 15) & ~15;
     const viewBytes = (VIEW_DOUBLES + MEDIUM_DOUBLES) * 8 + 8;
     const pixels = width * height;
-    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16, (ptr) => {
+    return this.withHeap(2 * bytes4 + viewBytes + pixels * 12 + 16 + SPACING_BYTES, (ptr) => {
       const pDensity = ptr, pT = ptr + bytes4, pView = (ptr + 2 * bytes4 + 7) & ~7;
       const pMedium = pView + VIEW_DOUBLES * 8, pRgb = pView + viewBytes;
+      const pSpacing = this.spacingAt(pRgb + pixels * 12, spacing);
       this.f32(pDensity, n).set(density);
       this.f32(pT, n).set(transmittance);
       new Float64Array(this.exports.memory.buffer, pView, VIEW_DOUBLES).set(values);
       new Float64Array(this.exports.memory.buffer, pMedium, MEDIUM_DOUBLES).set(med);
       const t0 = performance.now();
-      const err = this.exports.cv_render_physical(pDensity, pT, nx, ny, nz, pView, pMedium, width, height, pRgb);
+      const err = this.exports.cv_render_physical(pDensity, pT, nx, ny, nz, pSpacing, pView, pMedium, width, height, pRgb);
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_render_physical', err);
       return { rgb: this.f32(pRgb, 3 * pixels).slice(), ms };
@@ -286,7 +309,7 @@ export class Core {
     if (density.length !== n) {
       throw new Error(`cv_shade_exact: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
-    const { bricks, voxels } = options;
+    const { bricks, voxels, spacing } = options;
     const nb = this.brickCount(nx, ny, nz);
     if (bricks && bricks.length !== nb) {
       throw new Error(`cv_shade_exact: bricks has ${bricks.length} values, dims ${nx}x${ny}x${nz} need ${nb}`);
@@ -300,14 +323,15 @@ export class Core {
     const bytes4 = (n * 4 + 15) & ~15;
     const bytesB = bricks ? (nb + 15) & ~15 : 0;
     const bytesV = voxels ? (count * 4 + 15) & ~15 : 0;
-    return this.withHeap(bytes4 + bytesB + bytesV + count * 4 + 16, (ptr) => {
+    return this.withHeap(bytes4 + bytesB + bytesV + count * 4 + 16 + SPACING_BYTES, (ptr) => {
       const pDensity = ptr, pBricks = ptr + bytes4, pVoxels = pBricks + bytesB, pT = pVoxels + bytesV;
+      const pSpacing = this.spacingAt(pT + count * 4, spacing);
       this.f32(pDensity, n).set(density);
       if (bricks) new Uint8Array(this.exports.memory.buffer, pBricks, nb).set(bricks);
       if (voxels) new Uint32Array(this.exports.memory.buffer, pVoxels, count).set(voxels);
       const [lx, ly, lz] = light.xyz;
       const t0 = performance.now();
-      const err = this.exports.cv_shade_exact(pDensity, nx, ny, nz, LIGHT_CODE[light.kind], lx, ly, lz, sigmaT,
+      const err = this.exports.cv_shade_exact(pDensity, nx, ny, nz, pSpacing, LIGHT_CODE[light.kind], lx, ly, lz, sigmaT,
         stepH, bricks ? pBricks : 0, voxels ? pVoxels : 0, voxels ? count : 0, pT);
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_shade_exact', err);
@@ -338,18 +362,19 @@ export class Core {
     if (density.length !== n) {
       throw new Error(`cv_shade_physical: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
-    const { bricks } = options;
+    const { bricks, spacing } = options;
     const work = this.physicalWorkBytes(nx, ny, nz);
     const bytes4 = (n * 4 + 15) & ~15;
     const bytesW = (work + 15) & ~15;
     const bytesB = bricks ? (bricks.length + 15) & ~15 : 0;
-    return this.withHeap(2 * bytes4 + bytesW + bytesB + 16, (ptr) => {
+    return this.withHeap(2 * bytes4 + bytesW + bytesB + 16 + SPACING_BYTES, (ptr) => {
       const pDensity = ptr, pT = ptr + bytes4, pWork = pT + bytes4, pBricks = pWork + bytesW;
+      const pSpacing = this.spacingAt(pBricks + bytesB, spacing);
       this.f32(pDensity, n).set(density);
       if (bricks) new Uint8Array(this.exports.memory.buffer, pBricks, bricks.length).set(bricks);
       const [lx, ly, lz] = light.xyz;
       const t0 = performance.now();
-      const err = this.exports.cv_shade_physical(pDensity, nx, ny, nz, LIGHT_CODE[light.kind] ?? -1, lx, ly, lz,
+      const err = this.exports.cv_shade_physical(pDensity, nx, ny, nz, pSpacing, LIGHT_CODE[light.kind] ?? -1, lx, ly, lz,
         sigmaT, bricks ? pBricks : 0, pT, work ? pWork : 0, work);
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_shade_physical', err);
@@ -531,6 +556,8 @@ export interface ExactOptions {
   bricks?: Uint8Array;
   /** Only these voxel indices (each < nx*ny*nz); the result has one value per entry. */
   voxels?: Uint32Array;
+  /** Relative voxel size per axis; omitted: cubic voxels. */
+  spacing?: Spacing;
 }
 
 export interface ExactResult {
@@ -545,6 +572,8 @@ export interface ExactResult {
 export interface PhysicalOptions {
   /** Bricks from buildBricks for the same grid; accepted, not used by this model. */
   bricks?: Uint8Array;
+  /** Relative voxel size per axis; omitted: cubic voxels. */
+  spacing?: Spacing;
 }
 
 export interface PhysicalResult {

@@ -1,5 +1,5 @@
 // The shading models behind one call, for the CLI, the page's worker and the benchmark.
-import type { Core, Light, Order } from './cloudview.js';
+import type { Core, Light, Order, Spacing } from './cloudview.js';
 
 /** thesis: the 2004 method; thesis-physical: its scheme with Beer-Lambert weights; physical:
  * O(n) propagation toward the light; exact: the ray-marched reference. */
@@ -15,6 +15,8 @@ export interface ModelOptions {
   stepH: number;
   /** Empty-space bricks (Core.buildBricks), built once per grid and reused. */
   bricks?: Uint8Array;
+  /** Relative voxel size per axis (true proportions); omitted: cubic voxels. */
+  spacing?: Spacing;
 }
 
 export interface ModelResult {
@@ -43,19 +45,19 @@ export function shadeModel(core: Core, model: Model, density: Float32Array, dims
   light: Light, o: ModelOptions): ModelResult {
   switch (model) {
     case 'thesis': {
-      const r = core.shadeThesis(density, dims, light, o.order);
+      const r = core.shadeThesis(density, dims, light, o.order, o.spacing);
       return { transmittance: r.transmittance, intensity: r.intensity, ms: r.ms, peakBytes: r.peakBytes };
     }
     case 'thesis-physical': {
-      const r = core.shadeThesisPhysical(density, dims, light, o.sigmaT, o.order);
+      const r = core.shadeThesisPhysical(density, dims, light, o.sigmaT, o.order, o.spacing);
       return { transmittance: r.transmittance, intensity: r.intensity, ms: r.ms, peakBytes: r.peakBytes };
     }
     case 'physical': {
-      const r = core.shadePhysical(density, dims, effectiveLight(model, light), o.sigmaT, { bricks: o.bricks });
+      const r = core.shadePhysical(density, dims, effectiveLight(model, light), o.sigmaT, { bricks: o.bricks, spacing: o.spacing });
       return { transmittance: r.transmittance, intensity: null, ms: r.ms, peakBytes: r.peakBytes };
     }
     case 'exact': {
-      const r = core.shadeExact(density, dims, light, o.sigmaT, o.stepH, { bricks: o.bricks ?? core.buildBricks(density, dims).bricks });
+      const r = core.shadeExact(density, dims, light, o.sigmaT, o.stepH, { bricks: o.bricks ?? core.buildBricks(density, dims).bricks, spacing: o.spacing });
       return { transmittance: r.transmittance, intensity: null, ms: r.ms, peakBytes: 8 * density.length };
     }
   }

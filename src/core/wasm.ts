@@ -8,31 +8,31 @@ export interface CoreExports {
   cv_voxel_count(nx: number, ny: number, nz: number): number;
   cv_sanitize(density: number, n: number, replaced: number, clamped: number): number;
   cv_thesis_work_bytes(nx: number, ny: number, nz: number): number;
-  cv_shade_thesis(density: number, nx: number, ny: number, nz: number, lightKind: number,
+  cv_shade_thesis(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
     lx: number, ly: number, lz: number, order: number, transmittance: number, intensity: number,
     work: number, workBytes: number): number;
   cv_thesis_blur(lightKind: number, lx: number, ly: number, lz: number,
     kx: number, ky: number, kz: number): number;
   cv_thesis_constant(): number;
   cv_bandwidth_floor(density: number, n: number, out: number): number;
-  cv_shade_thesis_physical(density: number, nx: number, ny: number, nz: number, lightKind: number,
+  cv_shade_thesis_physical(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
     lx: number, ly: number, lz: number, sigmaT: number, order: number, transmittance: number,
     intensity: number, work: number, workBytes: number): number;
-  cv_render(density: number, light: number, nx: number, ny: number, nz: number, view: number,
+  cv_render(density: number, light: number, nx: number, ny: number, nz: number, spacing: number, view: number,
     width: number, height: number, rgbOut: number): number;
   // physically based radiance (render.c)
   cv_render_physical(density: number, transmittance: number, nx: number, ny: number, nz: number,
-    view: number, medium: number, width: number, height: number, rgbOut: number): number;
+    spacing: number, view: number, medium: number, width: number, height: number, rgbOut: number): number;
   cv_phase_hg(cosTheta: number, g: number): number;
   // exact reference transmittance and empty-space bricks (exact.c, bricks.c)
   cv_brick_count(nx: number, ny: number, nz: number): number;
   cv_build_bricks(density: number, nx: number, ny: number, nz: number, bricks: number, bbox6: number): number;
-  cv_shade_exact(density: number, nx: number, ny: number, nz: number, lightKind: number,
+  cv_shade_exact(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
     lx: number, ly: number, lz: number, sigmaT: number, stepH: number, bricks: number,
     voxels: number, count: number, transmittance: number): number;
   // physical model: O(n) transmittance sweep (physical.c)
   cv_physical_work_bytes(nx: number, ny: number, nz: number): number;
-  cv_shade_physical(density: number, nx: number, ny: number, nz: number, lightKind: number,
+  cv_shade_physical(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
     lx: number, ly: number, lz: number, sigmaT: number, bricks: number, transmittance: number,
     work: number, workBytes: number): number;
 }

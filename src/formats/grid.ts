@@ -13,6 +13,12 @@ export interface Grid {
   valueType: ValueType;
   /** Per-axis voxel spacing in the file's units; [1, 1, 1] when the file gives none. */
   spacing: [number, number, number];
+  /**
+   * Heights of the nz levels (file units, rising) when they are not evenly spaced (WRF eta
+   * levels, LES stretched grids); spacing[2] is then their mean gap. resampleLevels() turns
+   * such a grid into an evenly spaced one for shading and the texture.
+   */
+  levels?: number[];
   /** Reader that produced it: 'nrrd', 'raw', ... */
   format: string;
   /** File name, for messages. Always shown as text, never as HTML. */

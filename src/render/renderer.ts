@@ -9,6 +9,8 @@ import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
 import { fullMedium, octaveTable, type Medium } from '../core/cloudview.js';
 import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
+import { voxelSizes } from '../core/voxel-size.js';
+import type { Spacing } from '../core/cloudview.js';
 
 export interface DrawParams {
   slices: number;
@@ -29,7 +31,8 @@ export interface DrawParams {
 
 /** World-space box of the voxels with density > 0, grown by one voxel (trilinear reach).
  * texels: RG8 bytes or RG16F bits (either way, 0 in the first channel is density 0). */
-export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array): { min: Vec3; max: Vec3 } | null {
+export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array,
+  spacing?: Spacing): { min: Vec3; max: Vec3 } | null {
   const [nx, ny, nz] = dims;
   let x0 = nx, y0 = ny, z0 = nz, x1 = -1, y1 = -1, z1 = -1;
   let idx = 0;
@@ -44,10 +47,10 @@ export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8A
     }
   }
   if (x1 < 0) return null;
-  const h = 2 / Math.max(nx, ny, nz);
-  const lo = (i: number, n: number) => Math.max(-n * h / 2, (i - 0.5) * h - n * h / 2);
-  const hi = (i: number, n: number) => Math.min(n * h / 2, (i + 1.5) * h - n * h / 2);
-  return { min: [lo(x0, nx), lo(y0, ny), lo(z0, nz)], max: [hi(x1, nx), hi(y1, ny), hi(z1, nz)] };
+  const [hx, hy, hz] = voxelSizes(dims, spacing);
+  const lo = (i: number, n: number, h: number) => Math.max(-n * h / 2, (i - 0.5) * h - n * h / 2);
+  const hi = (i: number, n: number, h: number) => Math.min(n * h / 2, (i + 1.5) * h - n * h / 2);
+  return { min: [lo(x0, nx, hx), lo(y0, ny, hy), lo(z0, nz, hz)], max: [hi(x1, nx, hx), hi(y1, ny, hy), hi(z1, nz, hz)] };
 }
 
 export class VolumeRenderer {
@@ -57,6 +60,7 @@ export class VolumeRenderer {
   private vao: WebGLVertexArrayObject | null;
   private volume: VolumeTexture | null = null;
   private box: { min: Vec3; max: Vec3 } | null = null;
+  private spacing: Spacing | undefined;
 
   constructor(private gl: WebGL2RenderingContext) {
     this.program = createProgram(gl, VERTEX_SHADER, FRAGMENT_SHADER);
@@ -73,9 +77,10 @@ export class VolumeRenderer {
 
   /** Uploads interleaved RG8 (density, light; packRG8) or, as a Uint16Array, RG16F bits
    * (density, transmittance; packRG16F); the box to skip to is found here once. */
-  setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array): void {
+  setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array, spacing?: Spacing): void {
     this.volume = uploadVolume(this.gl, this.volume, dims, texels);
-    this.box = nonEmptyBox(dims, texels);
+    this.spacing = spacing;
+    this.box = nonEmptyBox(dims, texels, spacing);
   }
 
   draw(camera: Camera, params: DrawParams, width: number, height: number): void {
@@ -90,8 +95,8 @@ export class VolumeRenderer {
       return;
     }
     const [nx, ny, nz] = this.volume.dims;
-    const h = 2 / Math.max(nx, ny, nz);
-    const half: Vec3 = [nx * h / 2, ny * h / 2, nz * h / 2];
+    const hs = voxelSizes(this.volume.dims, this.spacing);
+    const half: Vec3 = [nx * hs[0] / 2, ny * hs[1] / 2, nz * hs[2] / 2];
     const diagonal = 2 * Math.hypot(half[0], half[1], half[2]);
     const b = basis(camera);
     const p = params.medium ? (this.physical ??= createProgram(gl, VERTEX_SHADER, PHYSICAL_FRAGMENT_SHADER)) : this.program;
@@ -109,7 +114,7 @@ export class VolumeRenderer {
     gl.uniform3fv(p.uniform('uSkipMin'), this.box.min);
     gl.uniform3fv(p.uniform('uSkipMax'), this.box.max);
     gl.uniform1f(p.uniform('uStep'), diagonal / Math.max(1, params.slices));
-    gl.uniform1f(p.uniform('uVoxel'), h);
+    gl.uniform3f(p.uniform('uInvVoxel'), 1 / hs[0], 1 / hs[1], 1 / hs[2]);
     gl.uniform1f(p.uniform('uJitter'), params.jitter);
     gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, this.volume.levels - 1));
     gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));

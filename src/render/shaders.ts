@@ -40,7 +40,7 @@ uniform vec3 uBoxHalf;          // half extents of the grid's box (world units)
 uniform vec3 uSkipMin;          // the non-empty sub-box: rays only march inside it
 uniform vec3 uSkipMax;
 uniform float uStep;            // ds = box diagonal / slices
-uniform float uVoxel;           // h, the voxel size the stored opacity refers to
+uniform vec3 uInvVoxel;         // 1 / h per axis: the stored opacity is per voxel traversed
 uniform float uJitter;          // fixed offset j in [0, 1), or < 0 for a per-pixel hash
 uniform float uLod;             // texture level: 0 full, 1 half resolution
 uniform vec3 uLightColor;       // light colour times intensity
@@ -59,7 +59,8 @@ ${RAY_SETUP}
   if (t1 >= t0) {
     float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
     float m0 = max(0.0, ceil(t0 / uStep - j));
-    float expo = uStep / uVoxel;
+    // One voxel along dir is 1 / |dir / h| long (h for cubic voxels), as cv_chord in the core.
+    float expo = uStep * length(dir * uInvVoxel) / length(dir);
     vec3 toTex = 0.5 / uBoxHalf;
     for (int i = 0; i < ${MAX_STEPS}; i++) {
       float t = (m0 + float(i) + j) * uStep;

@@ -35,7 +35,7 @@ static void grid_free(grid *g) {
 }
 
 static int shade(grid *g, int kind, double x, double y, double z, int order) {
-    return cv_shade_thesis(g->rho, g->nx, g->ny, g->nz, kind, x, y, z, order, g->T, g->I, g->work, g->work_bytes);
+    return cv_shade_thesis(g->rho, g->nx, g->ny, g->nz, NULL, kind, x, y, z, order, g->T, g->I, g->work, g->work_bytes);
 }
 
 static uint32_t rng_state = 12345u;
@@ -170,9 +170,9 @@ static void test_errors(void) {
     CHECK(shade(&g, CV_LIGHT_DIRECTIONAL, 0, 0, 0, CV_ORDER_RADIX) == CV_ERR_LIGHT, "zero sun");
     CHECK(shade(&g, 7, 0, 0, 5, CV_ORDER_RADIX) == CV_ERR_KIND, "bad kind");
     CHECK(shade(&g, CV_LIGHT_POINT, 0, 0, 5, 9) == CV_ERR_ORDER, "bad order");
-    CHECK(cv_shade_thesis(g.rho, 4, 4, 4, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes - 1) == CV_ERR_WORK, "small work");
-    CHECK(cv_shade_thesis(g.rho, 4, 0, 4, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_DIMS, "bad dims");
-    CHECK(cv_shade_thesis(NULL, 4, 4, 4, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_NULL, "null density");
+    CHECK(cv_shade_thesis(g.rho, 4, 4, 4, NULL, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes - 1) == CV_ERR_WORK, "small work");
+    CHECK(cv_shade_thesis(g.rho, 4, 0, 4, NULL, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_DIMS, "bad dims");
+    CHECK(cv_shade_thesis(NULL, 4, 4, 4, NULL, 0, 0, 0, 5, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_NULL, "null density");
     CHECK(shade(&g, CV_LIGHT_DIRECTIONAL, 1e-300, 0, 1e-300, CV_ORDER_RADIX) == CV_OK, "tiny sun vector normalises");
     CHECK(shade(&g, CV_LIGHT_DIRECTIONAL, 1e300, 1e300, 0, CV_ORDER_RADIX) == CV_OK, "huge sun vector normalises");
     grid_free(&g);
@@ -367,7 +367,7 @@ static void test_thesis_physical(void) {
     for (int k = 0; k < n; k++) g.rho[k] = (float)rnd();
     const double sigma = 7.5, h = 2.0 / n;
     for (int order = 0; order < 3; order++) {
-        int err = cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sigma, order, g.T, g.I, g.work, g.work_bytes);
+        int err = cv_shade_thesis_physical(g.rho, 1, 1, n, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sigma, order, g.T, g.I, g.work, g.work_bytes);
         CHECK(err == CV_OK, "thesis-physical returned %d", err);
         double tau = 0.0, worst = 0.0;
         for (int k = n - 1; k >= 0; k--) {
@@ -377,17 +377,17 @@ static void test_thesis_physical(void) {
         }
         CHECK(worst < 1e-5, "thesis-physical column, order %d: relative error %g", order, worst);
     }
-    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, -1.0, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "negative sigma_t");
-    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, CV_LIGHT_DIRECTIONAL, 0, 0, 1, NAN, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "NaN sigma_t");
+    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, -1.0, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "negative sigma_t");
+    CHECK(cv_shade_thesis_physical(g.rho, 1, 1, n, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, NAN, 1, g.T, g.I, g.work, g.work_bytes) == CV_ERR_PARAM, "NaN sigma_t");
     grid_free(&g);
     /* sigma_t = 0: light passes everything; sigma_t = 1e4 through a full grid: 0 behind, finite. */
     grid f = grid_new(6, 6, 6);
     for (uint32_t q = 0; q < f.n; q++) f.rho[q] = 1.0f;
-    cv_shade_thesis_physical(f.rho, 6, 6, 6, CV_LIGHT_POINT, 30, 20, 10, 0.0, CV_ORDER_RADIX, f.T, f.I, f.work, f.work_bytes);
+    cv_shade_thesis_physical(f.rho, 6, 6, 6, NULL, CV_LIGHT_POINT, 30, 20, 10, 0.0, CV_ORDER_RADIX, f.T, f.I, f.work, f.work_bytes);
     int ones = 1;
     for (uint32_t q = 0; q < f.n; q++) ones &= f.T[q] == 1.0f;
     CHECK(ones, "sigma_t 0: T = 1 everywhere");
-    cv_shade_thesis_physical(f.rho, 6, 6, 6, CV_LIGHT_POINT, 30, 20, 10, 1e4, CV_ORDER_QUICK, f.T, f.I, f.work, f.work_bytes);
+    cv_shade_thesis_physical(f.rho, 6, 6, 6, NULL, CV_LIGHT_POINT, 30, 20, 10, 1e4, CV_ORDER_QUICK, f.T, f.I, f.work, f.work_bytes);
     int ok = 1;
     for (uint32_t q = 0; q < f.n; q++) ok &= isfinite(f.T[q]) && f.T[q] >= 0.0f && f.T[q] <= 1.0f;
     CHECK(ok && f.T[0] == 0.0f, "sigma_t 1e4: finite, far corner dark (%g)", f.T[0]);

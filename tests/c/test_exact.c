@@ -52,7 +52,7 @@ static double centre(int i, int n, double h) { return ((double)i + 0.5) * h - (d
 
 static int shade(grid *g, int kind, double x, double y, double z, double sigma, double step, int bricks) {
     if (bricks) cv_build_bricks(g->rho, g->nx, g->ny, g->nz, g->bricks, NULL);
-    return cv_shade_exact(g->rho, g->nx, g->ny, g->nz, kind, x, y, z, sigma, step,
+    return cv_shade_exact(g->rho, g->nx, g->ny, g->nz, NULL, kind, x, y, z, sigma, step,
                           bricks ? g->bricks : NULL, NULL, 0, g->T);
 }
 
@@ -382,7 +382,7 @@ static void test_sphere(void) {
                     if (r2 <= 0.25 * 0.25) vox[cnt++] = at(&g, i, j, k);
                 }
         cv_build_bricks(g.rho, n, n, n, g.bricks, NULL);
-        int err = cv_shade_exact(g.rho, n, n, n, SUN, 0, 0, 1, 1.0, 0.25, g.bricks, vox, cnt, g.T);
+        int err = cv_shade_exact(g.rho, n, n, n, NULL, SUN, 0, 0, 1, 1.0, 0.25, g.bricks, vox, cnt, g.T);
         CHECK(err == CV_OK, "sphere returned %d", err);
         double sum = 0;
         worst[s] = 0;
@@ -562,14 +562,14 @@ static void test_subset(void) {
         for (int br = 0; br < 2; br++) {
             int kind = l ? PT : SUN;
             shade(&g, kind, 0.3, -0.9, 0.4, 1.7, 0.25, br);
-            int err = cv_shade_exact(g.rho, g.nx, g.ny, g.nz, kind, 0.3, -0.9, 0.4, 1.7, 0.25,
+            int err = cv_shade_exact(g.rho, g.nx, g.ny, g.nz, NULL, kind, 0.3, -0.9, 0.4, 1.7, 0.25,
                                      br ? g.bricks : NULL, vox, 300, sub);
             if (err) ok = 0;
             for (int c = 0; c < 300; c++) if (sub[c] != g.T[vox[c]]) ok = 0;
         }
     CHECK(ok, "voxel subset = full run at those voxels");
     float sentinel = 5.0f;
-    CHECK(cv_shade_exact(g.rho, g.nx, g.ny, g.nz, SUN, 0, 0, 1, 1, 0.25, NULL, vox, 0, &sentinel) == CV_OK
+    CHECK(cv_shade_exact(g.rho, g.nx, g.ny, g.nz, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, vox, 0, &sentinel) == CV_OK
           && sentinel == 5.0f, "empty subset writes nothing");
     grid_free(&g);
 }
@@ -621,7 +621,7 @@ static void test_extremes(void) {
     float sub[64];
     worst = 0;
     for (int l = 0; l < 4; l++) {
-        int err = cv_shade_exact(g.rho, 256, 256, 8, (int)L2[l][0], L2[l][1], L2[l][2], L2[l][3], 1.0, 0.125,
+        int err = cv_shade_exact(g.rho, 256, 256, 8, NULL, (int)L2[l][0], L2[l][1], L2[l][2], L2[l][3], 1.0, 0.125,
                                  g.bricks, vox, 64, sub);
         CHECK(err == CV_OK && all_valid(sub, 64), "256x256x8 subset");
         for (int c = 0; c < 64; c++)
@@ -646,7 +646,7 @@ static void test_extremes(void) {
     for (int l = 0; l < 6; l++)
         for (int s = 0; s < 4; s++) {
             int e1 = shade(&g, (int)L3[l][0], L3[l][1], L3[l][2], L3[l][3], sig[s], 0.5, s & 1);
-            int e2 = cv_shade_exact(clean, g.nx, g.ny, g.nz, (int)L3[l][0], L3[l][1], L3[l][2], L3[l][3], sig[s], 0.5, NULL, NULL, 0, Tc);
+            int e2 = cv_shade_exact(clean, g.nx, g.ny, g.nz, NULL, (int)L3[l][0], L3[l][1], L3[l][2], L3[l][3], sig[s], 0.5, NULL, NULL, 0, Tc);
             if (e1 || e2 || !all_valid(g.T, g.n) || memcmp(g.T, Tc, 4 * (size_t)g.n)) ok = 0;
         }
     CHECK(ok, "NaN / Inf / out-of-range densities: valid T, same as the sanitised grid");
@@ -669,7 +669,7 @@ static void test_extremes(void) {
 static void test_errors(void) {
     float rho[8] = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f}, T[8];
     uint32_t vox[2] = {0, 8};
-#define RUN(kind, x, y, z, sigma, step) cv_shade_exact(rho, 2, 2, 2, kind, x, y, z, sigma, step, NULL, NULL, 0, T)
+#define RUN(kind, x, y, z, sigma, step) cv_shade_exact(rho, 2, 2, 2, NULL, kind, x, y, z, sigma, step, NULL, NULL, 0, T)
     for (int q = 0; q < 8; q++) T[q] = -7.0f;
     CHECK(RUN(PT, NAN, 0, 0, 1, 0.25) == CV_ERR_LIGHT, "NaN point light");
     CHECK(RUN(PT, 0, INFINITY, 0, 1, 0.25) == CV_ERR_LIGHT, "Inf point light");
@@ -687,12 +687,12 @@ static void test_errors(void) {
     CHECK(RUN(SUN, 0, 0, 1, 1, -0.25) == CV_ERR_PARAM, "negative step");
     CHECK(RUN(SUN, 0, 0, 1, 1, NAN) == CV_ERR_PARAM, "NaN step");
     CHECK(RUN(SUN, 0, 0, 1, 1, 1e-4) == CV_ERR_PARAM, "step below CV_EXACT_MIN_STEP");
-    CHECK(cv_shade_exact(NULL, 2, 2, 2, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_NULL, "NULL density");
-    CHECK(cv_shade_exact(rho, 2, 2, 2, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, NULL) == CV_ERR_NULL, "NULL transmittance");
-    CHECK(cv_shade_exact(rho, 0, 2, 2, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "nx 0");
-    CHECK(cv_shade_exact(rho, 2, -2, 2, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "ny < 0");
-    CHECK(cv_shade_exact(rho, 65536, 65536, 2, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "over 2^32 voxels");
-    CHECK(cv_shade_exact(rho, 2, 2, 2, SUN, 0, 0, 1, 1, 0.25, NULL, vox, 2, T) == CV_ERR_PARAM, "voxel index >= n");
+    CHECK(cv_shade_exact(NULL, 2, 2, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_NULL, "NULL density");
+    CHECK(cv_shade_exact(rho, 2, 2, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, NULL) == CV_ERR_NULL, "NULL transmittance");
+    CHECK(cv_shade_exact(rho, 0, 2, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "nx 0");
+    CHECK(cv_shade_exact(rho, 2, -2, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "ny < 0");
+    CHECK(cv_shade_exact(rho, 65536, 65536, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, NULL, 0, T) == CV_ERR_DIMS, "over 2^32 voxels");
+    CHECK(cv_shade_exact(rho, 2, 2, 2, NULL, SUN, 0, 0, 1, 1, 0.25, NULL, vox, 2, T) == CV_ERR_PARAM, "voxel index >= n");
     int untouched = 1;
     for (int q = 0; q < 8; q++) if (T[q] != -7.0f) untouched = 0;
     CHECK(untouched, "nothing written on error");
@@ -714,7 +714,7 @@ static double median3(grid *g, double step, int br) {
     for (int r = 0; r < runs; r++) {
         double t0 = now_ms();
         if (br) cv_build_bricks(g->rho, g->nx, g->ny, g->nz, g->bricks, NULL);
-        cv_shade_exact(g->rho, g->nx, g->ny, g->nz, SUN, 0.31, -0.52, 0.8, 5.0, step, br ? g->bricks : NULL, NULL, 0, g->T);
+        cv_shade_exact(g->rho, g->nx, g->ny, g->nz, NULL, SUN, 0.31, -0.52, 0.8, 5.0, step, br ? g->bricks : NULL, NULL, 0, g->T);
         t[r] = now_ms() - t0;
     }
     if (runs == 1) return t[0];

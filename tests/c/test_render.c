@@ -52,7 +52,7 @@ static void view_default(double *view, double ex, double ey, double ez, double t
 }
 
 static int render(const vol *v, const double *view, int w, int h, float *rgb) {
-    return cv_render(v->rho, v->light, v->nx, v->ny, v->nz, view, w, h, rgb);
+    return cv_render(v->rho, v->light, v->nx, v->ny, v->nz, NULL, view, w, h, rgb);
 }
 
 /* Number of t_m = (m + j) ds, m >= 0, inside [t0, t1]. */
@@ -195,13 +195,13 @@ static void test_errors(void) {
     double view[CV_VIEW_DOUBLES];
     view_default(view, 3, 2, 1, 0, 0, 0);
     CHECK(render(&v, view, 4, 4, rgb) == CV_OK, "valid view renders");
-    CHECK(cv_render(NULL, v.light, 4, 4, 4, view, 4, 4, rgb) == CV_ERR_NULL, "NULL density");
-    CHECK(cv_render(v.rho, NULL, 4, 4, 4, view, 4, 4, rgb) == CV_ERR_NULL, "NULL light");
-    CHECK(cv_render(v.rho, v.light, 4, 4, 4, NULL, 4, 4, rgb) == CV_ERR_NULL, "NULL view");
-    CHECK(cv_render(v.rho, v.light, 4, 4, 4, view, 4, 4, NULL) == CV_ERR_NULL, "NULL output");
-    CHECK(cv_render(v.rho, v.light, 0, 4, 4, view, 4, 4, rgb) == CV_ERR_DIMS, "nx = 0");
-    CHECK(cv_render(v.rho, v.light, 4, -1, 4, view, 4, 4, rgb) == CV_ERR_DIMS, "ny < 0");
-    CHECK(cv_render(v.rho, v.light, 65536, 65536, 2, view, 4, 4, rgb) == CV_ERR_DIMS, "> 2^32 voxels");
+    CHECK(cv_render(NULL, v.light, 4, 4, 4, NULL, view, 4, 4, rgb) == CV_ERR_NULL, "NULL density");
+    CHECK(cv_render(v.rho, NULL, 4, 4, 4, NULL, view, 4, 4, rgb) == CV_ERR_NULL, "NULL light");
+    CHECK(cv_render(v.rho, v.light, 4, 4, 4, NULL, NULL, 4, 4, rgb) == CV_ERR_NULL, "NULL view");
+    CHECK(cv_render(v.rho, v.light, 4, 4, 4, NULL, view, 4, 4, NULL) == CV_ERR_NULL, "NULL output");
+    CHECK(cv_render(v.rho, v.light, 0, 4, 4, NULL, view, 4, 4, rgb) == CV_ERR_DIMS, "nx = 0");
+    CHECK(cv_render(v.rho, v.light, 4, -1, 4, NULL, view, 4, 4, rgb) == CV_ERR_DIMS, "ny < 0");
+    CHECK(cv_render(v.rho, v.light, 65536, 65536, 2, NULL, view, 4, 4, rgb) == CV_ERR_DIMS, "> 2^32 voxels");
     CHECK(render(&v, view, 0, 4, rgb) == CV_ERR_IMAGE, "width 0");
     CHECK(render(&v, view, 4, -3, rgb) == CV_ERR_IMAGE, "height < 0");
     CHECK(render(&v, view, 1 << 13, (1 << 13) + 1, rgb) == CV_ERR_IMAGE, "width * height > 2^26");
@@ -470,7 +470,7 @@ static void medium_default(double *m, int kind, double x, double y, double z) {
 }
 
 static int render_phys(const vol *v, const double *view, const double *medium, int w, int h, float *rgb) {
-    return cv_render_physical(v->rho, v->light, v->nx, v->ny, v->nz, view, medium, w, h, rgb);
+    return cv_render_physical(v->rho, v->light, v->nx, v->ny, v->nz, NULL, view, medium, w, h, rgb);
 }
 
 static double hg(double c, double g) { return (1 - g * g) / (4 * PI_ * pow(1 + g * g - 2 * g * c, 1.5)); }
@@ -714,13 +714,13 @@ static void test_physical_errors(void) {
     view_default(view, 3, 2, 1, 0, 0, 0);
     medium_default(m, CV_LIGHT_POINT, 30, 20, 10);
     CHECK(render_phys(&v, view, m, 4, 4, rgb) == CV_OK, "physical: valid medium renders");
-    CHECK(cv_render_physical(NULL, v.light, 4, 4, 4, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL density");
-    CHECK(cv_render_physical(v.rho, NULL, 4, 4, 4, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL transmittance");
-    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, NULL, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL view");
-    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, view, NULL, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL medium");
-    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, view, m, 4, 4, NULL) == CV_ERR_NULL, "physical: NULL output");
-    CHECK(cv_render_physical(v.rho, v.light, 0, 4, 4, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: nx = 0");
-    CHECK(cv_render_physical(v.rho, v.light, 65536, 65536, 2, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: > 2^32 voxels");
+    CHECK(cv_render_physical(NULL, v.light, 4, 4, 4, NULL, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL density");
+    CHECK(cv_render_physical(v.rho, NULL, 4, 4, 4, NULL, view, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL transmittance");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, NULL, NULL, m, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL view");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, NULL, view, NULL, 4, 4, rgb) == CV_ERR_NULL, "physical: NULL medium");
+    CHECK(cv_render_physical(v.rho, v.light, 4, 4, 4, NULL, view, m, 4, 4, NULL) == CV_ERR_NULL, "physical: NULL output");
+    CHECK(cv_render_physical(v.rho, v.light, 0, 4, 4, NULL, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: nx = 0");
+    CHECK(cv_render_physical(v.rho, v.light, 65536, 65536, 2, NULL, view, m, 4, 4, rgb) == CV_ERR_DIMS, "physical: > 2^32 voxels");
     CHECK(render_phys(&v, view, m, 0, 4, rgb) == CV_ERR_IMAGE, "physical: width 0");
     CHECK(render_phys(&v, view, m, 1 << 13, (1 << 13) + 1, rgb) == CV_ERR_IMAGE, "physical: > 2^26 pixels");
     {
@@ -916,7 +916,7 @@ static int time_file(const char *path, int nx, int ny, int nz) {
     float *T = malloc(4 * (size_t)v.n);
     size_t wb = cv_thesis_work_bytes(nx, ny, nz);
     void *work = malloc(wb);
-    if (cv_shade_thesis(v.rho, nx, ny, nz, CV_LIGHT_POINT, 0, 50, 0, CV_ORDER_RADIX, T, v.light, work, wb)) return 1;
+    if (cv_shade_thesis(v.rho, nx, ny, nz, NULL, CV_LIGHT_POINT, 0, 50, 0, CV_ORDER_RADIX, T, v.light, work, wb)) return 1;
     for (uint32_t q = 0; q < v.n; q++) {
         /* as the CLI does: light = clamp(I), both quantised to 8 bits */
         double l = v.light[q] < 0 ? 0 : v.light[q] > 1 ? 1 : v.light[q];

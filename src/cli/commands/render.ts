@@ -12,11 +12,12 @@
 // .pfm is that radiance, .png is tone-mapped (src/render/tonemap.ts).
 import { writeFile } from 'node:fs/promises';
 import { MEDIUM_DEFAULTS, MEDIUM_MAX_OCTAVES, ORDERS, RENDER_DEFAULTS, RENDER_MAX_PIXELS, RENDER_MAX_SLICES,
-  quantize8, type Core, type Light, type Medium, type Order, type RenderView } from '../../core/cloudview.js';
+  quantize8, type Core, type Light, type Medium, type Order, type RenderView, type Spacing } from '../../core/cloudview.js';
 import { densityOf } from '../../formats/grid.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, parseVec3, UsageError, type ParsedArgs } from '../args.js';
 import { INPUT_FLAGS, readGrid } from '../input.js';
+import { SPACING_BARE_FLAGS, SPACING_FLAGS, shadingGrid } from '../spacing.js';
 import { encodePfm, encodePng, toRgb8 } from '../png.js';
 import type { Output } from '../output.js';
 import { parseLight } from './shade.js';
@@ -106,7 +107,7 @@ function commonArgs(args: ParsedArgs) {
 export async function render(argv: readonly string[], out: Output): Promise<number> {
   const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--camera', '--target', '--up', '--fov',
     '--size', '--slices', '--jitter', '--color', '--intensity', '--background', '-o', '--out', ...MEDIUM_FLAGS,
-    ...INPUT_FLAGS], ['--json', '--no-quantize']);
+    ...INPUT_FLAGS, ...SPACING_FLAGS], ['--json', '--no-quantize', ...SPACING_BARE_FLAGS]);
   const light = parseLight(args);
   const model = oneOf('--model', flagString(args, '--model'), RENDER_MODELS, 'thesis');
   if (model !== 'thesis') return renderRadiance(args, out, model, light);
@@ -117,11 +118,11 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
   const { eye, target, up, fovDeg, slices, jitter, lightColor, background, width, height, quantize, outFile, format } = commonArgs(args);
   const lightIntensity = number(args, '--intensity', RENDER_DEFAULTS.lightIntensity, (x) => x >= 0, 'a number >= 0');
 
-  const grid = await readGrid(args);
+  const { grid, spacing } = shadingGrid(await readGrid(args), args);
   const core = await loadCore();
   const density = densityOf(grid);
   const { replaced, clamped } = core.sanitize(density);
-  const shaded = core.shadeThesis(density, grid.dims, light, order);
+  const shaded = core.shadeThesis(density, grid.dims, light, order, spacing);
   let lightField = shaded.intensity;
   if (quantize) {
     lightField = quantize8(lightField);
@@ -130,7 +131,7 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
   }
   const rho = quantize ? quantize8(density) : density;
   const view: RenderView = { eye, target, up, fovDeg, slices, jitter, lightColor, lightIntensity, background };
-  const image = core.render(rho, lightField, grid.dims, view, width, height);
+  const image = core.render(rho, lightField, grid.dims, view, width, height, spacing);
   const bytes = format === 'png' ? encodePng(width, height, toRgb8(image.rgb)) : encodePfm(width, height, image.rgb);
   await writeFile(outFile, bytes);
 
@@ -140,7 +141,7 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
   out.line(`  render ${width}x${height}, ${slices} slices, camera ${eye.join(',')} -> ${target.join(',')}, fov ${fovDeg}: ${image.ms.toFixed(1)} ms${quantize ? '' : ' (not quantized)'}`);
   out.line(`  wrote ${outFile}`);
   out.json({
-    command: 'render', file: grid.name, format: grid.format, model, order, dims: grid.dims, light,
+    command: 'render', file: grid.name, format: grid.format, model, order, dims: grid.dims, spacing: spacing ?? null, light,
     camera: eye, target, up, fovDeg, size: [width, height], slices, jitter, lightColor, lightIntensity,
     background, quantized: quantize, replaced, clamped, shadeMs: shaded.ms, renderMs: image.ms,
     out: outFile, outFormat: format,
@@ -150,8 +151,8 @@ export async function render(argv: readonly string[], out: Output): Promise<numb
 
 // --- physically based radiance: --model physical|exact ------------------------------------
 
-type ShadeT = (density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number)
-  => { transmittance: Float32Array; ms?: number };
+type ShadeT = (density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number,
+  spacing: Spacing | undefined) => { transmittance: Float32Array; ms?: number };
 
 /** The exact model's march step, in voxels (Core.shadeExact's stepH; 0.25 is its typical value). */
 const EXACT_STEP_VOXELS = 0.25;
@@ -166,11 +167,11 @@ function transmittanceModel(core: Core, model: Exclude<RenderModel, 'thesis'>): 
   if (typeof fn !== 'function' || (model === 'exact' && typeof c.buildBricks !== 'function')) {
     throw new Error(`model ${model} is not built yet (Core.${name} is missing from this build); --model thesis works`);
   }
-  if (model === 'physical') return (density, dims, light, sigmaT) => fn.call(core, density, dims, light, sigmaT);
-  return (density, dims, light, sigmaT) => {
+  if (model === 'physical') return (density, dims, light, sigmaT, spacing) => fn.call(core, density, dims, light, sigmaT, { spacing });
+  return (density, dims, light, sigmaT, spacing) => {
     const { bricks } = (c.buildBricks as (d: Float32Array, g: readonly [number, number, number]) => { bricks: Uint8Array })
       .call(core, density, dims);
-    return fn.call(core, density, dims, light, sigmaT, EXACT_STEP_VOXELS, { bricks });
+    return fn.call(core, density, dims, light, sigmaT, EXACT_STEP_VOXELS, { bricks, spacing });
   };
 }
 
@@ -219,17 +220,17 @@ async function renderRadiance(args: ParsedArgs, out: Output, model: Exclude<Rend
 
   const core = await loadCore();
   const shadeT = transmittanceModel(core, model);
-  const grid = await readGrid(args);
+  const { grid, spacing } = shadingGrid(await readGrid(args), args);
   const density = densityOf(grid);
   const { replaced, clamped } = core.sanitize(density);
   const t0 = performance.now();
-  const shaded = shadeT(density, grid.dims, light, medium.sigmaT!);
+  const shaded = shadeT(density, grid.dims, light, medium.sigmaT!, spacing);
   const shadeMs = shaded.ms ?? performance.now() - t0;
   // What the viewer's RG16F texture holds (src/render/half.ts), unless --no-quantize.
   const rho = quantize ? quantizeHalf(density) : density;
   const T = quantize ? quantizeHalf(shaded.transmittance) : shaded.transmittance;
   const view: RenderView = { eye, target, up, fovDeg, slices, jitter, lightColor, lightIntensity: 1, background };
-  const image = core.renderPhysical(rho, T, grid.dims, view, medium, width, height);
+  const image = core.renderPhysical(rho, T, grid.dims, view, medium, width, height, spacing);
   const bytes = format === 'png' ? encodePng(width, height, toneMapRgb8(image.rgb, exposure)) : encodePfm(width, height, image.rgb);
   await writeFile(outFile, bytes);
 
@@ -241,7 +242,7 @@ async function renderRadiance(args: ParsedArgs, out: Output, model: Exclude<Rend
   out.line(`  render ${width}x${height}, ${slices} slices, camera ${eye.join(',')} -> ${target.join(',')}, fov ${fovDeg}: ${image.ms.toFixed(1)} ms${quantize ? '' : ' (not quantized)'}`);
   out.line(`  wrote ${outFile} (${format === 'png' ? `tone-mapped, exposure ${exposure}` : 'linear radiance'})`);
   out.json({
-    command: 'render', file: grid.name, format: grid.format, model, dims: grid.dims, light, medium: mediumJson(medium),
+    command: 'render', file: grid.name, format: grid.format, model, dims: grid.dims, spacing: spacing ?? null, light, medium: mediumJson(medium),
     camera: eye, target, up, fovDeg, size: [width, height], slices, jitter, lightColor, background,
     exposure: format === 'png' ? exposure : null, quantized: quantize, replaced, clamped, shadeMs, renderMs: image.ms,
     out: outFile, outFormat: format,

@@ -9,6 +9,7 @@ import { MODELS, shadeModel } from '../../core/models.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, parseVec3, UsageError, type ParsedArgs } from '../args.js';
 import { INPUT_FLAGS, readGrid } from '../input.js';
+import { SPACING_BARE_FLAGS, SPACING_FLAGS, shadingGrid } from '../spacing.js';
 import type { Output } from '../output.js';
 
 export { MODELS };
@@ -30,7 +31,7 @@ export function parseLight(args: ParsedArgs): Light {
 
 export async function shade(argv: readonly string[], out: Output): Promise<number> {
   const args = parseArgs(argv, ['--light', '--sun', '--model', '--order', '--field', '--sigma-t', '--step', '-o', '--out',
-    ...RADIANCE_FLAGS, ...INPUT_FLAGS], ['--json']);
+    ...RADIANCE_FLAGS, ...INPUT_FLAGS, ...SPACING_FLAGS], ['--json', ...SPACING_BARE_FLAGS]);
   const light = parseLight(args);
   const model = oneOf('--model', flagString(args, '--model'), MODELS, 'thesis');
   const order: Order = oneOf('--order', flagString(args, '--order'), ORDERS, 'radix');
@@ -53,11 +54,11 @@ export async function shade(argv: readonly string[], out: Output): Promise<numbe
   const outFile = flagString(args, '-o') ?? flagString(args, '--out');
   if (outFile !== undefined && !outFile.endsWith('.nrrd')) throw new UsageError(`-o must name a .nrrd file, found "${outFile}"`);
 
-  const grid = await readGrid(args);
+  const { grid, spacing, note } = shadingGrid(await readGrid(args), args);
   const core = await loadCore();
   const density = densityOf(grid);
   const { replaced, clamped } = core.sanitize(density);
-  const result = shadeModel(core, model, density, grid.dims, light, { order, sigmaT, stepH });
+  const result = shadeModel(core, model, density, grid.dims, light, { order, sigmaT, stepH, spacing });
   const values = field === 'intensity' ? result.intensity! : result.transmittance;
   if (outFile !== undefined) {
     await writeFile(outFile, writeNrrd({ dims: grid.dims, data: values, spacing: grid.spacing },
@@ -67,13 +68,15 @@ export async function shade(argv: readonly string[], out: Output): Promise<numbe
   const n = density.length;
   out.line(`${grid.name}: ${grid.dims.join(' x ')}, ${light.kind} light at ${light.xyz.join(', ')}`);
   if (replaced || clamped) out.line(`  replaced ${replaced} NaN/Inf values, clamped ${clamped} values outside [0, 1]`);
+  if (grid.meta.resampled) out.line(`  resampled: ${grid.meta.resampled}`);
+  out.line(`  voxels: ${spacing ? `spacing ${spacing.join(', ')} (true proportions)` : 'cubic'}${note ? ` (${note})` : ''}`);
   out.line(`  ${model} model${thesisLike ? `, ${order} order` : ''}: ${result.ms.toFixed(2)} ms (${(result.peakBytes / n).toFixed(2)} bytes/voxel)`);
   out.line(`  ${field}: min ${s.min.toPrecision(6)}  max ${s.max.toPrecision(6)}  mean ${s.mean.toPrecision(6)}`);
   if (outFile !== undefined) out.line(`  wrote ${outFile}`);
   out.json({
     command: 'shade', file: grid.name, format: grid.format, model, order: thesisLike ? order : null, field, dims: grid.dims,
     sigmaT: model === 'thesis' ? null : sigmaT, step: model === 'exact' ? stepH : null, radiance,
-    light, ms: result.ms, replaced, clamped, bytesPerVoxel: result.peakBytes / n,
+    light, spacing: spacing ?? null, resampled: grid.meta.resampled ?? null, ms: result.ms, replaced, clamped, bytesPerVoxel: result.peakBytes / n,
     min: s.min, max: s.max, mean: s.mean, out: outFile ?? null,
   }, args.flags.has('--json'));
   return 0;
