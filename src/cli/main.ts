@@ -25,8 +25,14 @@ export const USAGE = `usage:
   cloudview bench [--quick] [--suite all|orders|models] [--sizes 32,64,128,256] [--repeats N] [--out DIR]
                   [--no-native] [--no-real]
 
-FILE is NRRD (.nrrd, raw or gzip; uchar, ushort, float; either endianness) or raw with --dims and --type.
---light is a point light in world units (the grid's longest side spans [-1, 1]); --sun points toward the sun.`;
+  every command that reads a file: [--var NAME | --var A+B+C (summed)] [--time T (0-based)]
+  shade, render: [--vertical-exaggeration F (1, stretches z)] [--cubic (ignore the file's spacing)]
+
+FILE is NRRD, Mitsuba .vol, NetCDF-3, NetCDF-4/HDF5 (WRF, xarray), OpenVDB .vdb, NanoVDB .nvdb,
+AT3D/SHDOM LES text (.txt), raw with --dims and --type (or a .json sidecar beside it), a directory
+holding a Zarr v2/v3 store, or an http(s):// URL of one.
+--light is a point light in world units (the grid's longest side spans [-1, 1]); --sun points toward the sun.
+Voxels keep the file's spacing (true proportions); uneven vertical levels are resampled to even ones.`;
 
 type Command = (argv: readonly string[], out: Output) => Promise<number>;
 const COMMANDS: Record<string, Command> = { info, shade, render, bench };

@@ -16,6 +16,8 @@ export interface Netcdf3Listing {
   dims: Record<string, number>;
   /** Number of records (the length of the record dimension). */
   times: number;
+  /** Name of the record (unlimited) dimension, when the file has one. */
+  recordDim?: string;
 }
 
 /** Cloud-like fields looked for, in order, when no variable is named. */
@@ -343,6 +345,7 @@ export function listNetcdf3(bytes: Uint8Array, name: string): Netcdf3Listing {
     }),
     dims,
     times: timeCount(h),
+    ...(h.recordDim >= 0 ? { recordDim: h.dims[h.recordDim].name } : {}),
   };
 }
 
@@ -350,10 +353,10 @@ function isTimeName(s: string): boolean {
   return s === 'Time' || s === 'time';
 }
 
-/** Dimensions that are not time: the record one, or a leading Time beyond three others. */
+/** Dimensions that are not time: the record one, or a leading Time ahead of other dimensions. */
 function spatialRank(h: Header, v: Variable): number {
   const n = v.dimIds.length - (v.isRecord ? 1 : 0);
-  return !v.isRecord && n > 3 && isTimeName(h.dims[v.dimIds[0]].name) ? n - 1 : n;
+  return !v.isRecord && n >= 2 && isTimeName(h.dims[v.dimIds[0]].name) ? n - 1 : n;
 }
 
 /** Number of time steps: the record count, or the length of a fixed dimension named Time. */
@@ -396,8 +399,8 @@ export function parseNetcdf3(bytes: Uint8Array, name: string, options: Netcdf3Op
   }
 
   // The time axis: the record dimension, or (files converted with a fixed Time) a leading
-  // dimension named Time beyond the three spatial ones.
-  const fixedTime = !v.isRecord && v.dimIds.length > 3 && isTimeName(h.dims[v.dimIds[0]].name);
+  // dimension named Time ahead of the spatial ones (WRF XLAT is Time x south_north x west_east).
+  const fixedTime = !v.isRecord && v.dimIds.length >= 2 && isTimeName(h.dims[v.dimIds[0]].name);
   const ntimes = v.isRecord ? h.numrecs : fixedTime ? h.dims[v.dimIds[0]].length : 0;
   let time = 0;
   if (v.isRecord || fixedTime) {

@@ -34,6 +34,10 @@ interface ArrayMeta {
   /** Chunk key (without prefix) for a chunk grid index. */
   chunkKey: (idx: number[]) => string;
   meta: Record<string, string>;
+  /** v3: the attributes object of zarr.json (v2 keeps attributes in .zattrs, read separately). */
+  attributes?: Json;
+  /** v3 dimension_names (null for an unnamed axis). */
+  dimensionNames?: (string | null)[];
 }
 
 /** Largest decoded chunk accepted (bytes). */
@@ -53,27 +57,106 @@ const SUPPORTED_V3 = Object.keys(V3_TYPES).join(', ');
 
 /** A store over in-memory files: keys relative to the store root ("a/.zarray"). */
 export function zarrStoreFromFiles(files: Map<string, Uint8Array>): ZarrStore {
-  const norm = new Map<string, Uint8Array>();
+  const norm = normalizeZarrFiles(files);
+  return async (key) => norm.get(key) ?? null;
+}
+
+/**
+ * The files' keys as the store sees them: "\\" -> "/", no leading "./" or "/", and a shared top
+ * folder stripped when the root metadata is not at the top but under it (a dropped "foo.zarr"
+ * folder gives keys "foo.zarr/..."). zarrStoreFromFiles serves these keys. Generic, so that a page
+ * can normalise a Map of File objects and read each one only when its key is asked for.
+ */
+export function normalizeZarrFiles<T>(files: Map<string, T>): Map<string, T> {
+  const norm = new Map<string, T>();
   for (const [k, v] of files) norm.set(k.replace(/\\/g, '/').replace(/^(\.\/|\/)+/, ''), v);
-  // A dropped "foo.zarr" folder gives keys "foo.zarr/..."; strip that folder when the root
-  // metadata is not at the top but is under one shared first folder.
   const isRoot = (k: string) => k === '.zarray' || k === '.zgroup' || k === '.zmetadata' || k === 'zarr.json';
   const keys = [...norm.keys()];
   if (keys.length > 0 && !keys.some(isRoot)) {
     const first = keys[0].split('/')[0];
     const pre = `${first}/`;
     if (keys.every((k) => k.startsWith(pre)) && keys.some((k) => isRoot(k.slice(pre.length)))) {
-      const stripped = new Map<string, Uint8Array>();
+      const stripped = new Map<string, T>();
       for (const [k, v] of norm) stripped.set(k.slice(pre.length), v);
-      return async (key) => stripped.get(key) ?? null;
+      return stripped;
     }
   }
-  return async (key) => norm.get(key) ?? null;
+  return norm;
 }
 
 export async function readZarr(store: ZarrStore, name: string, options: ReadZarrOptions = {}): Promise<Grid> {
-  const file = (key: string) => (name ? `${name}/${key}` : key);
-  const get = async (key: string): Promise<Uint8Array | null> => {
+  const file = fileOf(name);
+  const get = guarded(store, file);
+  const meta = await findArray(get, file, options.path);
+  return readArray(meta, get, file, name, options.time);
+}
+
+/** What a dataset listing needs to know of one array, without reading its chunks. */
+export interface ZarrArrayInfo {
+  /** Path of the array in the store ("" for the root). */
+  path: string;
+  format: 2 | 3;
+  /** Shape, slowest axis first. */
+  shape: number[];
+  valueType: ValueType;
+  /** v2 .zattrs / v3 attributes ({} when none). */
+  attributes: Record<string, unknown>;
+  /** v2 attributes._ARRAY_DIMENSIONS (xarray) or v3 dimension_names, when given (one per axis). */
+  dimensionNames?: string[];
+}
+
+/**
+ * The metadata of the array at a path ("" for the root), or null when the path holds no
+ * array (nothing there, or a group). Throws a GridError for bad or unsupported metadata.
+ */
+export async function zarrArrayInfo(store: ZarrStore, name: string, path: string): Promise<ZarrArrayInfo | null> {
+  const file = fileOf(name);
+  const get = guarded(store, file);
+  const clean = String(path).replace(/^\/+|\/+$/g, '');
+  const m = await arrayAt(get, file, clean);
+  if (!m) return null;
+  let attributes: Json = m.attributes ?? {};
+  let names: unknown = m.dimensionNames;
+  if (m.format === 2) {
+    const key = `${m.prefix}.zattrs`;
+    const b = await get(key);
+    if (b) attributes = parseJson(b, file(key));
+    names = attributes._ARRAY_DIMENSIONS;
+  }
+  const info: ZarrArrayInfo = { path: clean, format: m.format, shape: m.shape, valueType: m.valueType, attributes };
+  if (Array.isArray(names) && names.length === m.shape.length && names.every((x) => typeof x === 'string' || x === null)) {
+    info.dimensionNames = names.map((x) => (typeof x === 'string' ? x : ''));
+  }
+  return info;
+}
+
+/**
+ * The array paths listed by the store root's consolidated metadata (v2 .zmetadata, v3
+ * zarr.json consolidated_metadata), or null when the root has none.
+ */
+export async function zarrConsolidatedArrays(store: ZarrStore, name: string): Promise<string[] | null> {
+  const file = fileOf(name);
+  return consolidatedArrays(guarded(store, file), file);
+}
+
+/** What the store root holds: an array, a group, or nothing Zarr knows. */
+export async function zarrRootKind(store: ZarrStore, name: string): Promise<'array' | 'group' | null> {
+  const file = fileOf(name);
+  const get = guarded(store, file);
+  if (await get('.zarray')) return 'array';
+  const v3 = await get('zarr.json');
+  if (v3) return parseJson(v3, file('zarr.json')).node_type === 'group' ? 'group' : 'array';
+  if (await get('.zgroup') || await get('.zmetadata')) return 'group';
+  return null;
+}
+
+function fileOf(name: string): FileOf {
+  return (key: string) => (name ? `${name}/${key}` : key);
+}
+
+/** The store, with its failures and non-bytes answers turned into GridErrors naming the key. */
+function guarded(store: ZarrStore, file: FileOf): Get {
+  return async (key: string): Promise<Uint8Array | null> => {
     let b: unknown;
     try {
       b = await store(key);
@@ -84,8 +167,6 @@ export async function readZarr(store: ZarrStore, name: string, options: ReadZarr
     if (!(b instanceof Uint8Array)) throw new GridError(file(key), 'store', 'not bytes', 'Uint8Array', typeof b);
     return b;
   };
-  const meta = await findArray(get, file, options.path);
-  return readArray(meta, get, file, name, options.time);
 }
 
 // ---- locating the array ---------------------------------------------------------------------
@@ -151,14 +232,31 @@ async function findArray(get: Get, file: FileOf, path: string | undefined): Prom
   const root = await arrayAt(get, file, '');
   if (root) return root;
   // Consolidated metadata lists the arrays of a group.
-  const candidates: string[] = [];
+  const candidates = (await consolidatedArrays(get, file)) ?? [];
+  const v3 = await get('zarr.json');
+  for (const c of candidates) {
+    const m = await arrayAt(get, file, c.replace(/^\/+|\/+$/g, ''));
+    if (m) return m;
+  }
+  const group = v3 !== null || (await get('.zgroup')) !== null;
+  throw new GridError(file(group ? (v3 ? 'zarr.json' : '.zgroup') : '.zarray'), 'array',
+    group ? 'a group, and no array found in its consolidated metadata: give the array path'
+      : 'no Zarr array metadata at the root', '.zarray, zarr.json, or a group listing an array', 'none');
+}
+
+/** Array paths from the root's consolidated metadata (v2 .zmetadata, v3 consolidated_metadata); null when none. */
+async function consolidatedArrays(get: Get, file: FileOf): Promise<string[] | null> {
+  let found = false;
+  const out: string[] = [];
   const zmeta = await get('.zmetadata');
   if (zmeta) {
     const j = parseJson(zmeta, file('.zmetadata'));
     const md = j.metadata;
     if (typeof md === 'object' && md !== null && !Array.isArray(md)) {
+      found = true;
       for (const k of Object.keys(md)) {
-        if (k.endsWith('/.zarray')) candidates.push(k.slice(0, -'/.zarray'.length));
+        if (k === '.zarray') out.push('');
+        else if (k.endsWith('/.zarray')) out.push(k.slice(0, -'/.zarray'.length));
       }
     }
   }
@@ -168,19 +266,13 @@ async function findArray(get: Get, file: FileOf, path: string | undefined): Prom
     const cm = j.consolidated_metadata;
     const md = typeof cm === 'object' && cm !== null ? (cm as Json).metadata : undefined;
     if (typeof md === 'object' && md !== null && !Array.isArray(md)) {
+      found = true;
       for (const [k, v] of Object.entries(md as Json)) {
-        if (typeof v === 'object' && v !== null && (v as Json).node_type === 'array') candidates.push(k);
+        if (typeof v === 'object' && v !== null && (v as Json).node_type === 'array') out.push(k);
       }
     }
   }
-  for (const c of candidates) {
-    const m = await arrayAt(get, file, c.replace(/^\/+|\/+$/g, ''));
-    if (m) return m;
-  }
-  const group = v3 !== null || (await get('.zgroup')) !== null;
-  throw new GridError(file(group ? (v3 ? 'zarr.json' : '.zgroup') : '.zarray'), 'array',
-    group ? 'a group, and no array found in its consolidated metadata: give the array path'
-      : 'no Zarr array metadata at the root', '.zarray, zarr.json, or a group listing an array', 'none');
+  return found ? [...new Set(out.map((p) => p.replace(/^\/+|\/+$/g, '')))] : null;
 }
 
 // ---- metadata -------------------------------------------------------------------------------
@@ -341,9 +433,14 @@ function parseV3(j: Json, metaKey: string, prefix: string, file: FileOf): ArrayM
   if (!sawBytes) throw new GridError(f, 'codecs', 'no "bytes" codec', 'a "bytes" codec', names.join(', '));
   const meta: Record<string, string> = { zarr_format: '3', data_type: String(dt), codecs: names.join(', ') };
   if (Array.isArray(j.dimension_names)) meta.dimension_names = j.dimension_names.map((d) => String(d)).join(', ');
-  return {
+  const out: ArrayMeta = {
     format: 3, metaKey, prefix, shape, chunks, valueType, endian: endian ?? 'little', compressor, fill, order, chunkKey, meta,
   };
+  if (typeof j.attributes === 'object' && j.attributes !== null && !Array.isArray(j.attributes)) out.attributes = j.attributes as Json;
+  if (Array.isArray(j.dimension_names)) {
+    out.dimensionNames = j.dimension_names.map((d) => (typeof d === 'string' ? d : null));
+  }
+  return out;
 }
 
 function obj(v: unknown, field: string, f: string): Json {

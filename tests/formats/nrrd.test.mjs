@@ -386,12 +386,12 @@ test('openGrid picks NRRD by magic or extension', async () => {
 });
 
 test('openGrid refuses unknown files, listing the supported formats', async () => {
-  await rejectsGrid(openGrid(enc.encode('hello world'), 'cloud.vdb'), (e) => {
+  await rejectsGrid(openGrid(enc.encode('hello world'), 'cloud.xyz'), (e) => {
     assert.equal(e.field, 'format');
-    assert.ok(e.message.startsWith('cloud.vdb: '));
+    assert.ok(e.message.startsWith('cloud.xyz: '));
     assert.match(e.message, /NRRD/);
     assert.match(e.message, /raw/);
-    assert.match(e.message, /\.vdb/);
+    assert.match(e.message, /\.xyz/);
   });
   await rejectsGrid(openGrid(new Uint8Array(0), 'noext'), fieldIs('format'));
 });

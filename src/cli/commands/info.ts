@@ -14,9 +14,13 @@ export async function info(argv: readonly string[], out: Output): Promise<number
     command: 'info', file: grid.name, format: grid.format, dims: grid.dims, valueType: grid.valueType,
     variables: m.variables ? m.variables.split(',') : [m.variable ?? 'density'],
     variable: m.variable ?? 'density', units: m.units ?? null, times: m.times ? Number(m.times) : 1,
-    spacing: grid.spacing, min: s.min, max: s.max, mean: s.mean, nonEmpty: s.nonEmpty, nonFinite: s.nonFinite,
+    spacing: grid.spacing, spacingUnits: m.spacingUnits ?? null,
+    // Heights of uneven levels (WRF eta levels, stretched LES grids), rising, in spacing units.
+    levels: grid.levels ?? null, min: s.min, max: s.max, mean: s.mean, nonEmpty: s.nonEmpty, nonFinite: s.nonFinite,
   };
   out.line(`${grid.name}: ${grid.format}, ${grid.dims.join(' x ')} ${grid.valueType}, spacing ${grid.spacing.join(', ')}`);
+  if (m.variables) out.line(`  variables: ${m.variables.split(',').join(', ')}; showing ${m.variable ?? '?'}${m.units ? ` (${m.units})` : ''}, ${m.times ?? 1} time step(s)`);
+  if (grid.levels) out.line(`  uneven levels: ${grid.levels.length}, ${grid.levels[0].toPrecision(4)} .. ${grid.levels[grid.levels.length - 1].toPrecision(4)}${m.spacingUnits ? ` ${m.spacingUnits}` : ''}`);
   out.line(`  min ${s.min}  max ${s.max}  mean ${s.mean}`);
   out.line(`  non-empty ${(s.nonEmpty * 100).toFixed(2)}%${s.nonFinite ? `, ${s.nonFinite} NaN/Inf values` : ''}`);
   out.json(result, args.flags.has('--json'));

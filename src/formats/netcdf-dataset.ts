@@ -1,0 +1,40 @@
+// NetCDF-3 and NetCDF-4 files as a Dataset: the variables from the file's listing, time from a
+// leading Time/time (or record) dimension, and WRF's vertical coordinate when the file has it.
+import { type Dataset, type VariableInfo, defaultVariableOf } from './dataset.js';
+import type { Grid } from './grid.js';
+import { wrfLevels } from './wrf.js';
+
+/** What listNetcdf3 / listNetcdf4 return. */
+export interface NetcdfListing {
+  variables: { name: string; dims: string[]; shape: number[]; type: string; units?: string }[];
+  dims: Record<string, number>;
+  times: number;
+  recordDim?: string;
+}
+
+export type ReadVariable = (variable: string, time: number) => Promise<Grid> | Grid;
+
+const isTime = (name: string, listing: NetcdfListing) => name === 'Time' || name === 'time' || name === listing.recordDim;
+
+/** dims [nx, ny, nz] and time count of a listed variable, or null when it is not a grid (text, scalar). */
+export function variableInfo(v: NetcdfListing['variables'][number], listing: NetcdfListing): VariableInfo | null {
+  if (v.type === 'char' || v.type === 'string' || v.shape.length === 0) return null;
+  const timed = v.dims.length > 0 && isTime(v.dims[0], listing);
+  const spatial = v.shape.slice(timed ? 1 : 0);
+  if (spatial.length === 0 || spatial.some((n) => n < 1)) return null;
+  while (spatial.length < 3) spatial.unshift(1);
+  const [nz, ny, nx] = spatial.slice(-3);
+  const info: VariableInfo = { name: v.name, dims: [nx, ny, nz], times: timed ? v.shape[0] : 1, dimNames: v.dims };
+  if (v.units !== undefined) info.units = v.units;
+  return info;
+}
+
+export function netcdfDataset(listing: NetcdfListing, name: string, format: string, read: ReadVariable): Dataset {
+  const variables = listing.variables.map((v) => variableInfo(v, listing)).filter((v): v is VariableInfo => v !== null);
+  // `plain` reads as stored; the dataset's read adds WRF's heights (read through `plain`).
+  const plain: Dataset = {
+    name, format, variables, defaultVariable: defaultVariableOf(variables, name),
+    read: async (variable, time) => read(variable, time),
+  };
+  return { ...plain, read: async (variable, time) => wrfLevels(plain, await read(variable, time), variable, time) };
+}
