@@ -1,11 +1,14 @@
-// The page: one CloudView over the whole window, the control panel, HUD, drop zone, error
-// banner, and the view state mirrored in the URL fragment.
-import { CloudView } from '../embed/cloud-view.js';
+// The page: one CloudView over the whole window, the control panel, HUD, time bar, drop zone,
+// error banner, and the view state mirrored in the URL fragment.
+import { CloudView, type LoadInput } from '../embed/cloud-view.js';
 import { formatFragment, parseFragment } from './state.js';
 import { autoTransfer } from './auto-transfer.js';
 import { Panel } from './ui/panel.js';
 import { formatHud } from './ui/hud.js';
 import { el } from './ui/dom.js';
+import { TimeBar } from './ui/time-bar.js';
+import { checkFolderLimits, folderName, walkEntries, type EntryLike } from './folder.js';
+import type { FolderFile } from './protocol.js';
 
 const $ = (id: string) => document.getElementById(id)!;
 const canvas = $('view') as HTMLCanvasElement;
@@ -42,23 +45,41 @@ try {
   showError(`cloudview cannot start: ${(e as Error).message}`);
   throw e;
 }
-(globalThis as unknown as { cloudview: unknown }).cloudview = { view, formatFragment, parseFragment };
+// Test hooks: the view, the link format, and the page's own ways of opening files and folders.
+(globalThis as unknown as { cloudview: unknown }).cloudview = {
+  view, formatFragment, parseFragment,
+  openFiles: (files: File[]) => openFiles(files),
+  openFolder: (files: FolderFile[]) => openFolder(files),
+};
 
 view.addEventListener('ready', () => { document.documentElement.dataset.ready = '1'; });
 view.addEventListener('busy', () => { delete document.documentElement.dataset.ready; });
 view.addEventListener('error', (e) => showError((e as CustomEvent<{ message: string }>).detail.message));
+// Once per file or variable, not at every step of a time series.
+let toldReplaced = false;
+view.addEventListener('load', () => { toldReplaced = false; });
 view.addEventListener('shade', (e) => {
   const d = (e as CustomEvent<{ replaced: number }>).detail;
-  if (d.replaced) notice(`${d.replaced} NaN/Inf values were replaced by 0 or 1`);
+  if (d.replaced && !toldReplaced) notice(`${d.replaced} NaN/Inf values were replaced by 0 or 1`);
+  if (d.replaced) toldReplaced = true;
 });
 view.addEventListener('frame', () => { hud.textContent = formatHud(view.stats); });
+// The link named a variable or a step the file does not have: the default, and a notice.
+view.addEventListener('notice', (e) => notice(`Link: ${(e as CustomEvent<{ message: string }>).detail.message}`));
 
-// The URL follows the view, debounced; a dropped file cannot be linked.
+const timeBar = new TimeBar(view, (visible) => document.body.classList.toggle('has-timebar', visible));
+document.body.append(timeBar.element);
+
+// The URL follows the view, at most every 250 ms (so that it keeps up while a time series
+// plays) and always with the latest state; a dropped file cannot be linked.
 let localFile: string | null = null;
 let urlTimer = 0;
 view.addEventListener('statechange', () => {
-  clearTimeout(urlTimer);
-  urlTimer = window.setTimeout(() => history.replaceState(null, '', '#' + formatFragment(view.state)), 250);
+  if (urlTimer) return;
+  urlTimer = window.setTimeout(() => {
+    urlTimer = 0;
+    history.replaceState(null, '', '#' + formatFragment(view.state));
+  }, 250);
 });
 window.addEventListener('hashchange', () => {
   const p = parseFragment(location.hash, view.state);
@@ -68,7 +89,8 @@ window.addEventListener('hashchange', () => {
 
 const panel = new Panel($('panel'), view, {
   samples: [{ id: 'procedural', title: 'Procedural cumulus (64^3)' }, { id: 'wdas', title: 'Disney cloud (126x86x154)' }],
-  openFile: (f) => openFile(f),
+  openFiles: (files) => openFiles(files),
+  openFolder: (files) => openFolder(files),
   openSample: (id) => open(`sample:${id}`),
   copyLink: () => {
     const url = location.href.split('#')[0] + '#' + formatFragment(view.state);
@@ -79,17 +101,35 @@ const panel = new Panel($('panel'), view, {
   },
 });
 
-async function open(src: string | File | { bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string },
-  keepTransfer = false): Promise<void> {
+async function open(src: LoadInput, keepTransfer = false, select: { variable?: string | null; time?: number } = {}): Promise<void> {
   banner.hidden = true;
   try {
-    await view.load(src, setProgress, keepTransfer);
-    localFile = typeof src === 'string' ? null : src.name;
+    await view.load(src, setProgress, keepTransfer, select);
+    localFile = typeof src === 'string' ? null : Array.isArray(src) ? src[0].name : 'folder' in src ? src.folder : src.name;
   } catch {
     // The error event already showed the banner; the previous cloud stays on screen.
   } finally {
     progress.hidden = true;
   }
+}
+
+/** One file, or several: a time series in name order (the worker checks they fit together);
+ * a raw file alone asks for its dims. */
+async function openFiles(files: File[]): Promise<void> {
+  if (files.length === 0) return;
+  if (files.length === 1) return openFile(files[0]);
+  // foo.raw with foo.json (its sidecar: dims, type, byte order, spacing, levels) is one file.
+  return open(files);
+}
+
+async function openFolder(files: FolderFile[]): Promise<void> {
+  try {
+    checkFolderLimits(files);
+  } catch (e) {
+    showError((e as Error).message);
+    return;
+  }
+  return open({ folder: folderName(files), files });
 }
 
 async function openFile(file: File): Promise<void> {
@@ -137,14 +177,26 @@ window.addEventListener('drop', (e) => {
   e.preventDefault();
   dragDepth = 0;
   drop.hidden = true;
-  const f = e.dataTransfer?.files?.[0];
-  if (f) openFile(f);
+  const dt = e.dataTransfer;
+  if (!dt) return;
+  // Entries and files must be taken now: the DataTransfer empties when the event ends.
+  const files = [...dt.files];
+  const entries = [...dt.items].filter((i) => i.kind === 'file')
+    .map((i) => (i.webkitGetAsEntry?.() ?? null) as EntryLike | null).filter((x): x is EntryLike => x !== null);
+  if (entries.some((x) => x.isDirectory)) {
+    walkEntries(entries).then((list) => {
+      if (list.length === 0) showError(`${entries[0].name}: the dropped folder holds no files`);
+      else openFolder(list);
+    }, (err: unknown) => showError((err as Error).message));
+  } else {
+    openFiles(files);
+  }
 });
 
 // Open what the link names: the bundled sample by default, and also for a link made from a
 // dropped file (src=dropped, which parseFragment has already noted).
 // A sample brings its own up axis; the link's (a view turned to the other axis) wins.
 const urlUp = /(^|[#&])up=(y|z)(&|$)/.test(location.hash) ? parsed.state.up : null;
-open(parsed.state.src ?? 'sample:procedural', urlHadTf).then(() => {
+open(parsed.state.src ?? 'sample:procedural', urlHadTf, { variable: parsed.state.variable, time: parsed.state.time }).then(() => {
   if (urlUp && view.state.up !== urlUp) view.setState({ up: urlUp });
 });

@@ -1,22 +1,48 @@
 // Messages between a view (main thread) and its shading worker.
 import type { Light, Order } from '../core/cloudview.js';
+import type { VariableInfo } from '../formats/dataset.js';
 import type { TransferFunction } from './transfer.js';
 import type { Model } from './state.js';
+
+/** A file of a dropped folder, with its path inside the folder ("cloud.zarr/QCLOUD/.zarray"). */
+export interface FolderFile { path: string; file: File }
 
 export type LoadSource =
   | { kind: 'bytes'; bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string }
   | { kind: 'procedural'; dims: [number, number, number]; seed: number }
-  | { kind: 'grid'; dims: [number, number, number]; data: Float32Array; name: string };
+  | { kind: 'grid'; dims: [number, number, number]; data: Float32Array; name: string }
+  /** Several files at once: the time steps of one series, in name order (sorted by the worker);
+   * foo.raw with its JSON sidecar foo.json is one file (one step). */
+  | { kind: 'files'; files: File[] }
+  /** A dropped folder: a Zarr store when it holds Zarr metadata, else its files as a series. */
+  | { kind: 'folder'; name: string; files: FolderFile[] };
+
+/** What to show of a dataset: a variable (or "A+B" sum) and a time step. */
+export interface Selection {
+  /** null: the dataset's default variable. */
+  selection: string | null;
+  time: number;
+}
 
 export type ToWorker =
-  | { type: 'load'; id: number; source: LoadSource }
+  /** Opens a source; a selection the file lacks (from a link) falls back to the default with a notice. */
+  | { type: 'load'; id: number; source: LoadSource; selection: string | null; time: number }
+  /** Shows another variable (or sum) of the open dataset; an unknown one is an error. */
+  | { type: 'select'; id: number; selection: string; time: number }
   | { type: 'shade'; id: number; tf: TransferFunction; light: Light; order: Order; half: boolean;
-      model: Model; sigmaT: number };
+      model: Model; sigmaT: number; selection: string; time: number;
+      /** The view's up axis and its vertical exaggeration: the voxel proportions to shade with. */
+      up: 'y' | 'z'; zscale: number;
+      /** Steps after `time` to shade ahead into the worker's cache (0: none); they wrap around. */
+      ahead: number };
 
-export interface LoadedInfo {
+/** One field (variable, time step) as read and resampled to even levels. */
+export interface StepInfo {
+  /** The grid's own name (a series: this step's file). */
   name: string;
-  format: string;
+  /** Voxel counts after resampling uneven levels. */
   dims: [number, number, number];
+  /** Per-axis voxel size in the file's units (after resampling). */
   spacing: [number, number, number];
   valueType: string;
   min: number;
@@ -26,12 +52,40 @@ export interface LoadedInfo {
   /** 128-bin histogram of the finite values over [min, max]. */
   histogram: Uint32Array;
   meta: Record<string, string>;
+  selection: string;
+  time: number;
+  /** A series: the file this step comes from. */
+  stepName?: string;
+}
+
+export interface LoadedInfo extends StepInfo {
+  /** The dataset's name (the file, the folder, or the series). */
+  name: string;
+  format: string;
   parseMs: number;
+  /** What the dataset offers; the page lists them in its variable picker. */
+  variables: VariableInfo[];
+  defaultVariable: string;
+  /** Time steps of the selection (1: no time axis). */
+  times: number;
+  /** A series: its files in step order. */
+  files?: string[];
+  /** Problems with the requested selection (from a link) that fell back to the defaults. */
+  notices: string[];
 }
 
 export type FromWorker =
   | { type: 'loaded'; id: number; info: LoadedInfo }
   | { type: 'shaded'; id: number; dims: [number, number, number];
+      /** Per-axis voxel size of the shaded grid (file units; half resolution: doubled). */
+      spacing: [number, number, number];
       /** RG8 (density, light fraction) for the thesis model; RG16F bits (density, T) otherwise. */
-      texels: Uint8Array | Uint16Array; ms: number; half: boolean; replaced: number; model: Model }
+      texels: Uint8Array | Uint16Array; ms: number; half: boolean; replaced: number; model: Model;
+      selection: string; time: number;
+      /** True when the step came from the worker's cache of shaded steps (shaded ahead). */
+      cached: boolean;
+      /** Reading the step (0 when it was already in memory), ms. */
+      readMs: number;
+      /** The step's values (min, max, histogram, ...). */
+      step: StepInfo }
   | { type: 'error'; id: number; message: string };

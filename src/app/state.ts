@@ -37,7 +37,18 @@ export interface ViewState {
   ambient: number;
   exposure: number;
   tf: TransferFunction;
+  /**
+   * Multi-variable files: the variable shown, or several joined by "+" and summed
+   * ("QCLOUD+QICE+QSNOW"); null for the file's default (QCLOUD, CLDFRA, ... or its only field).
+   */
+  variable: string | null;
+  /** Time step (0-based) of a time series: a file's time axis, or files dropped together. */
   time: number;
+  /**
+   * Vertical exaggeration: the up axis's voxel spacing is multiplied by this (forecast domains
+   * are far wider than tall). 1 = true proportions.
+   */
+  zscale: number;
 }
 
 export const DEFAULT_STATE: ViewState = {
@@ -61,6 +72,8 @@ export const DEFAULT_STATE: ViewState = {
   ambient: 0.15,
   exposure: 2,
   tf: DEFAULT_TF,
+  variable: null,
+  zscale: 1,
   time: 0,
 };
 
@@ -68,6 +81,12 @@ const MAX_COORD = 1e9;
 /** The src of a view showing a dropped local file: kept in links so that they can say so. */
 export const DROPPED = 'dropped';
 const MAX_SRC = 2048;
+/** Longest `var` value, and most variables summed in one. */
+export const MAX_VAR_LENGTH = 256;
+export const MAX_VAR_TERMS = 16;
+/** Largest time step a link may name. */
+export const MAX_TIME = 1_000_000;
+const VAR_NAME = /^[A-Za-z0-9_.-]+$/;
 
 function vec3(s: string, limit: number, name: string): Vec3 {
   const parts = s.split(',');
@@ -92,6 +111,29 @@ export function validateSrc(s: string): string {
   if (scheme && !/^https?$/i.test(scheme[1])) throw new Error(`src: only http(s) URLs, relative paths or sample:ID, found "${scheme[1]}:"`);
   if (/[\u0000-\u001f]/.test(s)) throw new Error('src: control characters');
   return s;
+}
+
+/**
+ * A variable selection from a link: names of [A-Za-z0-9_.-] joined by "+" (a space, which is
+ * how a literal "+" in a URL fragment decodes, counts as "+"). Whether the names exist is only
+ * known once the file is open; the view then falls back to the default with a notice.
+ */
+export function validateVariable(s: string): string {
+  const v = s.trim().replace(/ +/g, '+');
+  if (v.length === 0) throw new Error('var: empty');
+  if (v.length > MAX_VAR_LENGTH) throw new Error(`var: longer than ${MAX_VAR_LENGTH} characters`);
+  const terms = v.split('+');
+  if (terms.length > MAX_VAR_TERMS) throw new Error(`var: at most ${MAX_VAR_TERMS} variables summed`);
+  if (terms.some((t) => !VAR_NAME.test(t))) throw new Error('var: expected names of letters, digits, _ . - joined by +');
+  return v;
+}
+
+/** A time step from a link: a non-negative integer, at most MAX_TIME. */
+export function validateTime(s: string): number {
+  if (!/^\d{1,7}$/.test(s.trim())) throw new Error('time: expected a step number 0, 1, 2, ...');
+  const t = Number(s.trim());
+  if (t > MAX_TIME) throw new Error(`time: at most ${MAX_TIME}`);
+  return t;
 }
 
 export interface ParsedState { state: ViewState; notices: string[] }
@@ -174,7 +216,9 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
         case 'ambient': state.ambient = number(value, 0, 100, 'ambient'); break;
         case 'exposure': state.exposure = number(value, 0.01, 100, 'exposure'); break;
         case 'tf': state.tf = parseTransfer(value); break;
-        case 'time': state.time = Math.round(number(value, 0, 1e6, 'time')); break;
+        case 'var': state.variable = validateVariable(value); break;
+        case 'time': state.time = validateTime(value); break;
+        case 'zscale': state.zscale = number(value, 0.01, 1000, 'zscale'); break;
         default: throw new Error(`unknown parameter "${key.slice(0, 40)}"`);
       }
     } catch (e) {
@@ -199,11 +243,25 @@ export function formatFragment(s: ViewState): string {
   parts.push([s.light.kind === 'point' ? 'light' : 'sun', v3(s.light.xyz)]);
   parts.push(['color', v3(s.color)], ['intensity', num(s.intensity)], ['camera', v3(s.camera)],
     ['target', v3(s.target)], ['up', s.up], ['fov', num(s.fov)], ['model', s.model], ['order', s.order],
-    ['slices', String(s.slices)], ['lod', s.lod ? '1' : '0'], ['tf', formatTransfer(s.tf)], ['time', String(s.time)]);
+    ['slices', String(s.slices)], ['lod', s.lod ? '1' : '0'], ['tf', formatTransfer(s.tf)]);
+  // A selection a link cannot carry (a file's name outside [A-Za-z0-9_.-]) is left out.
+  if (s.variable !== null && isLinkableVariable(s.variable)) parts.push(['var', s.variable]);
+  parts.push(['time', String(s.time)]);
+  if (s.zscale !== 1) parts.push(['zscale', num(s.zscale)]);
   if (s.jitter !== -1) parts.push(['jitter', num(s.jitter)]);
   parts.push(['sigma-t', num(s.sigmaT)], ['albedo', num(s.albedo)], ['g', num(s.g)], ['ms', s.ms ? '1' : '0'],
     ['ambient', num(s.ambient)], ['exposure', num(s.exposure)]);
   // Keep ',', ';' and ':' readable: they are legal in a fragment.
   const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');
-  return parts.map(([k, v]) => `${k}=${enc(v)}`).join('&');
+  // "+" joins summed variables: kept literal (parseFragment reads it back as a space, then "+").
+  return parts.map(([k, v]) => `${k}=${k === 'var' ? enc(v).replace(/%2B/g, '+') : enc(v)}`).join('&');
+}
+
+/** True when a selection survives a link (validateVariable accepts it unchanged). */
+export function isLinkableVariable(s: string): boolean {
+  try {
+    return validateVariable(s) === s;
+  } catch {
+    return false;
+  }
 }

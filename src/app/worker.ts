@@ -1,16 +1,20 @@
-// The shading worker: parses files and runs the wasm core off the main thread. It keeps the
-// loaded grid and the last transfer function's densities, so a light move re-shades only.
+// The shading worker: opens files (a Dataset: variables and time steps) and runs the wasm core
+// off the main thread. It keeps the open dataset, the field shown (one variable or sum at one
+// time step, resampled to even levels) with its last transfer function's densities, so a light
+// move re-shades only; and a small cache of shaded steps, filled ahead of the one shown, so
+// that playing a time series does not stall.
 import { instantiateCore } from '../core/wasm.js';
 import { Core } from '../core/cloudview.js';
-import { openGrid } from '../formats/open.js';
-import { gridStats } from '../formats/grid.js';
-import { proceduralCloud } from '../formats/procedural.js';
-import { parseTypeOption } from '../formats/raw.js';
-import { applyTransfer, formatTransfer, histogram } from './transfer.js';
+import type { Dataset } from '../formats/dataset.js';
+import { timesOf } from '../formats/dataset.js';
+import { applyTransfer, formatTransfer } from './transfer.js';
 import { packRG8, packRG16F } from '../render/volume-texture.js';
 import { downsample2 } from './downsample.js';
 import { shadeModel } from '../core/models.js';
-import type { FromWorker, ToWorker } from './protocol.js';
+import { displaySpacing } from '../core/voxel-size.js';
+import { checkSelection, chooseSelection, openSource, readField, type Field } from './datasets.js';
+import { StepCache, aheadSteps, stepKey } from './step-cache.js';
+import type { FromWorker, StepInfo, ToWorker } from './protocol.js';
 
 let corePromise: Promise<Core> | null = null;
 function core(): Promise<Core> {
@@ -24,60 +28,193 @@ function core(): Promise<Core> {
   return corePromise;
 }
 
-interface Loaded { dims: [number, number, number]; data: Float32Array }
-let grid: Loaded | null = null;
-let cache: { tf: string; full: Float32Array; half: { dims: [number, number, number]; data: Float32Array } | null;
-  fullBricks?: Uint8Array; halfBricks?: Uint8Array } | null = null;
+type ShadeMsg = Extract<ToWorker, { type: 'shade' }>;
+type Texels = Uint8Array | Uint16Array;
+
+interface Densities { tf: string; full: Float32Array; half: { dims: [number, number, number]; data: Float32Array } | null;
+  fullBricks?: Uint8Array; halfBricks?: Uint8Array }
+
+/** The open dataset; `generation` counts loads, so nothing cached outlives its dataset. */
+let dataset: Dataset | null = null;
+let generation = 0;
+/** The field last shaded from (not necessarily the step shown: cached steps need no field). */
+let current: (Field & { key: string; densities: Densities | null }) | null = null;
+
+interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number;
+  replaced: number; model: ShadeMsg['model']; step: StepInfo }
+const steps = new StepCache<Shaded>();
 
 const post = (m: FromWorker, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
 
 async function load(msg: Extract<ToWorker, { type: 'load' }>): Promise<void> {
   const t0 = performance.now();
-  const s = msg.source;
-  let g: { dims: [number, number, number]; data: Float32Array; name: string; format: string;
-    spacing: [number, number, number]; valueType: string; meta: Record<string, string> };
-  if (s.kind === 'procedural') {
-    g = { dims: s.dims, data: proceduralCloud(...s.dims, s.seed), name: `procedural ${s.dims.join('x')}`,
-      format: 'procedural', spacing: [1, 1, 1], valueType: 'float32', meta: {} };
-  } else if (s.kind === 'grid') {
-    g = { dims: s.dims, data: s.data, name: s.name, format: 'array', spacing: [1, 1, 1], valueType: 'float32', meta: {} };
-  } else {
-    g = await openGrid(s.bytes, s.name, { dims: s.dims, type: s.type !== undefined ? parseTypeOption(s.type) : undefined });
-  }
-  const st = gridStats(g.data);
-  grid = { dims: g.dims, data: g.data };
-  cache = null;
+  const opened = await openSource(msg.source, msg.selection);
+  const ds = opened.dataset;
+  const choice = chooseSelection(ds, msg.selection, msg.time);
+  const field = await readField(ds, choice.selection, choice.time);
+  // Only now, with the first field read, does the new dataset replace the old one.
+  dataset = ds;
+  generation++;
+  current = { ...field, key: stepKey(choice.selection, choice.time), densities: null };
+  steps.clear();
+  plan = null;
   post({ type: 'loaded', id: msg.id, info: {
-    name: g.name, format: g.format, dims: g.dims, spacing: g.spacing, valueType: g.valueType,
-    min: st.min, max: st.max, mean: st.mean, nonFinite: st.nonFinite,
-    histogram: histogram(g.data, st.min, st.max), meta: g.meta, parseMs: performance.now() - t0,
+    ...field.info, name: ds.name, format: ds.format, parseMs: performance.now() - t0,
+    variables: ds.variables, defaultVariable: ds.defaultVariable, times: timesOf(ds, choice.selection),
+    ...(opened.files ? { files: opened.files } : {}), notices: choice.notices,
   } });
 }
 
-async function shade(msg: Extract<ToWorker, { type: 'shade' }>): Promise<void> {
-  if (!grid) throw new Error('no grid loaded');
+async function select(msg: Extract<ToWorker, { type: 'select' }>): Promise<void> {
+  const ds = need();
+  const t0 = performance.now();
+  checkSelection(ds, msg.selection);
+  const times = timesOf(ds, msg.selection);
+  const time = Math.min(Math.max(0, msg.time), times - 1);
+  const field = await readField(ds, msg.selection, time);
+  current = { ...field, key: stepKey(msg.selection, time), densities: null };
+  plan = null;
+  post({ type: 'loaded', id: msg.id, info: {
+    ...field.info, name: ds.name, format: ds.format, parseMs: performance.now() - t0,
+    variables: ds.variables, defaultVariable: ds.defaultVariable, times, notices: [],
+  } });
+}
+
+function need(): Dataset {
+  if (!dataset) throw new Error('no grid loaded');
+  return dataset;
+}
+
+/** Everything but (selection, time) that a shaded step depends on. */
+function contextOf(m: ShadeMsg): string {
+  return JSON.stringify([generation, formatTransfer(m.tf), m.light, m.model, m.model === 'thesis' ? 0 : m.sigmaT,
+    m.model === 'thesis' || m.model === 'thesis-physical' ? m.order : '', m.up, m.zscale]);
+}
+
+/** The field for (selection, time): the current one, or read (and made current). */
+async function fieldFor(selection: string, time: number): Promise<{ field: NonNullable<typeof current>; readMs: number }> {
+  const key = stepKey(selection, time);
+  if (current && current.key === key) return { field: current, readMs: 0 };
+  const f = await readField(need(), selection, time);
+  current = { ...f, key, densities: null };
+  return { field: current, readMs: f.readMs };
+}
+
+async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half: boolean): Promise<Shaded> {
   const c = await core();
-  const key = formatTransfer(msg.tf);
-  if (!cache || cache.tf !== key) cache = { tf: key, full: applyTransfer(msg.tf, grid.data), half: null };
-  let dims = grid.dims, density = cache.full;
-  if (msg.half && Math.min(...dims) >= 2) {
+  const key = formatTransfer(m.tf);
+  if (!field.densities || field.densities.tf !== key) field.densities = { tf: key, full: applyTransfer(m.tf, field.grid.data), half: null };
+  const cache = field.densities;
+  let dims = field.grid.dims, density = cache.full;
+  // True proportions: the file's spacing, the up axis stretched by the exaggeration (cubic
+  // voxels when the file's spacing is unusable). The same spacing goes to the renderer.
+  let spacing = displaySpacing(field.grid.spacing, m.up, m.zscale);
+  if (half && Math.min(...dims) >= 2) {
     cache.half ??= downsample2(cache.full, dims);
     dims = cache.half.dims;
     density = cache.half.data;
+    spacing = spacing.map((s) => 2 * s) as [number, number, number];
   }
   const copy = density.slice();
   const { replaced } = c.sanitize(copy);
   // Bricks (empty space) depend on the densities only: built once per transfer function.
-  const bricksKey = msg.half ? 'halfBricks' : 'fullBricks';
-  if (msg.model !== 'thesis' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
-  const r = shadeModel(c, msg.model, copy, dims, msg.light, { order: msg.order, sigmaT: msg.sigmaT, stepH: 0.5, bricks: cache[bricksKey] });
-  const texels = msg.model === 'thesis' ? packRG8(copy, r.intensity!) : packRG16F(copy, r.transmittance);
-  const ms = r.ms;
-  post({ type: 'shaded', id: msg.id, dims, texels, ms, half: msg.half, replaced, model: msg.model }, [texels.buffer]);
+  const bricksKey = half ? 'halfBricks' : 'fullBricks';
+  if (m.model !== 'thesis' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
+  const r = shadeModel(c, m.model, copy, dims, m.light, { order: m.order, sigmaT: m.sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
+  const texels = m.model === 'thesis' ? packRG8(copy, r.intensity!) : packRG16F(copy, r.transmittance);
+  return { dims, spacing, texels, ms: r.ms, replaced, model: m.model, step: field.info };
 }
+
+function reply(m: ShadeMsg, s: Shaded, half: boolean, cached: boolean, readMs: number, keepCopy: boolean): void {
+  // The cache keeps its texels; the page gets a copy it owns.
+  const texels = keepCopy ? s.texels.slice() : s.texels;
+  post({ type: 'shaded', id: m.id, dims: s.dims, spacing: s.spacing, texels, ms: s.ms, half, replaced: s.replaced, model: s.model,
+    selection: m.selection, time: m.time, cached, readMs, step: s.step }, [texels.buffer]);
+}
+
+async function shade(m: ShadeMsg): Promise<void> {
+  need();
+  steps.setContext(contextOf(m));
+  const key = stepKey(m.selection, m.time);
+  const hit = steps.get(key);
+  if (hit) {
+    // A full-resolution step shaded ahead also answers a half-resolution request.
+    reply(m, hit, false, true, 0, true);
+  } else {
+    const { field, readMs } = await fieldFor(m.selection, m.time);
+    const s = await shadeField(field, m, m.half);
+    const stored = !m.half && steps.put(key, s, s.texels.byteLength, keepSet(m));
+    reply(m, s, m.half, false, readMs, stored);
+  }
+  planAhead(m);
+}
+
+// --- shading ahead ----------------------------------------------------------------------------
+
+/** What to shade next while no request waits: the steps after the one shown. */
+let plan: { m: ShadeMsg; context: string; times: number[] } | null = null;
+let pending = 0;
+let pumping = false;
+
+function keepSet(m: ShadeMsg): Set<string> {
+  const times = dataset ? timesOf(dataset, m.selection) : 1;
+  return new Set([m.time, ...aheadSteps(m.time, times, m.ahead)].map((t) => stepKey(m.selection, t)));
+}
+
+function planAhead(m: ShadeMsg): void {
+  const times = dataset ? timesOf(dataset, m.selection) : 1;
+  const ahead = m.half ? [] : aheadSteps(m.time, times, m.ahead);
+  plan = ahead.length ? { m, context: steps.context!, times: ahead } : null;
+}
+
+function schedulePump(): void {
+  if (pumping || !plan || pending > 0) return;
+  pumping = true;
+  setTimeout(() => {
+    pumping = false;
+    queue = queue.then(pumpOne);
+  }, 0);
+}
+
+/** Shades one planned step (never while a request waits), then schedules the next. */
+async function pumpOne(): Promise<void> {
+  if (!plan || pending > 0) return;
+  const p = plan;
+  const t = p.times.find((x) => !steps.has(stepKey(p.m.selection, x)));
+  if (t === undefined || steps.context !== p.context) {
+    plan = null;
+    return;
+  }
+  try {
+    const f = await readField(need(), p.m.selection, t);
+    const s = await shadeField({ ...f, key: stepKey(p.m.selection, t), densities: null }, p.m, false);
+    // Stored only if the plan still holds (no newer request changed the light or the data).
+    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength, keepSet(p.m))) plan = null;
+  } catch {
+    // A step that cannot be read is reported when it is shown, not ahead of time.
+    if (plan === p) plan = null;
+  }
+  schedulePump();
+}
+
+// --- messages -----------------------------------------------------------------------------------
+
+/** Requests run one at a time, in order; shading ahead runs only between them. */
+let queue: Promise<void> = Promise.resolve();
 
 self.onmessage = (e: MessageEvent<ToWorker>) => {
   const msg = e.data;
-  const run = msg.type === 'load' ? load(msg) : shade(msg);
-  run.catch((err: unknown) => post({ type: 'error', id: msg.id, message: (err as Error).message ?? String(err) }));
+  pending++;
+  queue = queue.then(async () => {
+    try {
+      if (msg.type === 'load') await load(msg);
+      else if (msg.type === 'select') await select(msg);
+      else await shade(msg);
+    } catch (err) {
+      post({ type: 'error', id: msg.id, message: (err as Error).message ?? String(err) });
+    } finally {
+      pending--;
+      schedulePump();
+    }
+  });
 };

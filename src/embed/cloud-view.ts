@@ -1,6 +1,8 @@
 // CloudView: one lit, self-shadowed cloud in a canvas. It owns the WebGL2 renderer, a
 // shading worker (the wasm core), the camera and the view state, and reports what happens as
-// events: load, shade, frame, error, statechange, ready. The page and <cloud-view> use it.
+// events: load, shade, step, frame, error, notice, statechange, playstate, ready. The page and
+// <cloud-view> use it. A file with several variables shows one (or a sum) at a time; a time
+// series (a file's time axis, or several files) shows one step, and plays.
 import type { Light } from '../core/cloudview.js';
 import { VolumeRenderer } from '../render/renderer.js';
 import { chooseSlices, type SliceChoice } from '../render/slices.js';
@@ -9,7 +11,7 @@ import { DEFAULT_STATE, type ViewState } from '../app/state.js';
 import { formatTransfer, type TransferFunction } from '../app/transfer.js';
 import { fetchLimited, DEFAULT_FETCH_LIMIT } from '../app/fetch-limited.js';
 import { LatestWins } from '../app/shade-scheduler.js';
-import type { FromWorker, LoadedInfo, LoadSource, ToWorker } from '../app/protocol.js';
+import type { FolderFile, FromWorker, LoadedInfo, LoadSource, ToWorker } from '../app/protocol.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
 
@@ -27,6 +29,20 @@ export interface CloudViewOptions {
   /** The transfer function a newly loaded grid starts with (default: keep the current one). */
   autoTransfer?: (info: LoadedInfo) => TransferFunction;
 }
+
+/** What load() takes: a URL or sample:ID, a File, several Files (a time series in name order;
+ * foo.raw with foo.json is one step), a dropped folder (a Zarr store, or its files as a series),
+ * or bytes with a name. */
+export type LoadInput = string | File | File[] | { folder: string; files: FolderFile[] }
+  | { bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string };
+
+/** The variable (or "A+B" sum; null: the file's default) and time step a load opens at. */
+export interface LoadSelection { variable?: string | null; time?: number }
+
+/** Playback speeds offered by the page, in steps per second. */
+export const PLAY_SPEEDS = [0.5, 1, 2, 4, 8] as const;
+/** Most steps shaded ahead of the one shown (the worker caches at most 8 steps, 512 MB). */
+const MAX_AHEAD = 7;
 
 export type SampleSource =
   | { kind: 'procedural'; dims: [number, number, number]; seed: number; up?: 'z' | 'y' }
@@ -48,6 +64,8 @@ export interface ViewStats {
   lod: 0 | 1;
   textureBytes: number;
   dims: [number, number, number] | null;
+  /** The step shown of a time series (null without one); cached: it was shaded ahead. */
+  step: { time: number; times: number; cached: boolean } | null;
 }
 
 type ShadeJob = { generation: number; half: boolean };
@@ -61,7 +79,9 @@ export class CloudView extends EventTarget {
   readonly canvas: HTMLCanvasElement;
   state: ViewState;
   info: LoadedInfo | null = null;
-  readonly stats: ViewStats = { frameMs: 0, fps: 0, shadeMs: 0, shadeHalf: false, slices: 0, lod: 0, textureBytes: 0, dims: null };
+  readonly stats: ViewStats = { frameMs: 0, fps: 0, shadeMs: 0, shadeHalf: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null };
+  /** The (selection, time) on screen: what the last shade that was drawn showed. */
+  shown: { selection: string; time: number } | null = null;
 
   private gl: WebGL2RenderingContext;
   private renderer: VolumeRenderer | null;
@@ -70,8 +90,14 @@ export class CloudView extends EventTarget {
   private pending = new Map<number, { resolve(m: FromWorker): void; reject(e: Error): void }>();
   private generation = 0;
   private shadedGeneration = -1;
-  private lastUpload: { dims: [number, number, number]; texels: Uint8Array | Uint16Array; half: boolean; model: ViewState['model'] } | null = null;
+  private lastUpload: { dims: [number, number, number]; spacing: [number, number, number]; texels: Uint8Array | Uint16Array;
+    half: boolean; model: ViewState['model'] } | null = null;
   private lastFullShadeMs = 0;
+  /** Reading plus shading one step at full resolution, last time it was not cached (ms). */
+  private lastStepMs = 0;
+  private loadCount = 0;
+  private selectSeq = 0;
+  private player = { on: false, speed: 2, timer: 0 as ReturnType<typeof setTimeout> | 0, last: 0 };
   private scheduler: LatestWins<ShadeJob>;
   private frameTimes: { t: number; ms: number }[] = [];
   private redrawQueued = false;
@@ -125,11 +151,14 @@ export class CloudView extends EventTarget {
     return this.isReady;
   }
 
-  /** Loads a grid: a URL or sample:ID, a File, or bytes with a name. Rejects with a clear
-   * message; the previous cloud stays on screen when it fails. */
-  async load(src: string | File | { bytes: Uint8Array; name: string; dims?: [number, number, number]; type?: string },
-    onProgress?: (loaded: number, total: number | null) => void, keepTransfer = false): Promise<LoadedInfo> {
+  /** Loads a grid: a URL or sample:ID, a File, several Files (a time series), a folder, or
+   * bytes with a name; at `select`'s variable and time (a link's: one the file lacks falls back to
+   * the default with a `notice` event). Rejects with a clear message; the previous cloud stays
+   * on screen when it fails. */
+  async load(src: LoadInput, onProgress?: (loaded: number, total: number | null) => void, keepTransfer = false,
+    select: LoadSelection = {}): Promise<LoadedInfo> {
     this.setReady(false);
+    this.loadCount++;
     this.abort?.abort();
     const abort = (this.abort = new AbortController());
     try {
@@ -149,15 +178,25 @@ export class CloudView extends EventTarget {
           source = { kind: 'bytes', bytes: await fetchLimited(url, this.fetchLimit, onProgress, abort.signal), name: decodeURIComponent(url.split('/').pop() || url) };
         }
       } else if (src instanceof File) {
-        if (src.size > this.fetchLimit) throw new Error(`${src.name}: file too large (${src.size} bytes, limit ${this.fetchLimit})`);
+        this.checkSize(src);
         source = { kind: 'bytes', bytes: new Uint8Array(await src.arrayBuffer()), name: src.name };
+      } else if (Array.isArray(src)) {
+        // The worker reads each file when it needs it (all once to list them, then step by step).
+        if (src.length === 0) throw new Error('no files');
+        src.forEach((f) => this.checkSize(f));
+        source = { kind: 'files', files: src };
+      } else if ('folder' in src) {
+        src.files.forEach((f) => this.checkSize(f.file));
+        source = { kind: 'folder', name: src.folder, files: src.files };
       } else {
         source = { kind: 'bytes', ...src };
       }
-      const info = await this.loadSource(source, abort.signal);
+      const info = await this.loadSource(source, abort.signal, select.variable ?? null, select.time ?? 0);
       if (typeof src === 'string') this.state.src = src;
       else this.state.src = null;
       if (up) this.state.up = up;
+      this.applySelection(info);
+      for (const n of info.notices) this.emit('notice', { message: n });
       if (this.autoTransfer && !keepTransfer) this.state.tf = this.autoTransfer(info);
       this.afterLoad(info);
       return info;
@@ -169,11 +208,17 @@ export class CloudView extends EventTarget {
     }
   }
 
+  private checkSize(f: File): void {
+    if (f.size > this.fetchLimit) throw new Error(`${f.name}: file too large (${f.size} bytes, limit ${this.fetchLimit})`);
+  }
+
   /** Module API: shows a density grid given as values (x fastest). */
   async setVolume(data: Float32Array, dims: [number, number, number], name = 'volume'): Promise<LoadedInfo> {
     this.setReady(false);
-    const info = await this.loadSource({ kind: 'grid', dims, data: data.slice(), name });
+    this.loadCount++;
+    const info = await this.loadSource({ kind: 'grid', dims, data: data.slice(), name }, undefined, null, 0);
     this.state.src = null;
+    this.applySelection(info);
     if (this.autoTransfer) this.state.tf = this.autoTransfer(info);
     this.afterLoad(info);
     return info;
@@ -191,31 +236,92 @@ export class CloudView extends EventTarget {
     return { eye: [...this.state.camera], target: [...this.state.target], up: this.upVector(), fovDeg: this.state.fov };
   }
 
-  /** Applies part of a state; re-shades only when the light, transfer function, model or
-   * order changed, reloads only when src changed; anything else just redraws. */
+  /** Applies part of a state; re-shades only when the light, transfer function, model, order or
+   * time step changed, re-reads when the variable changed, reloads only when src changed;
+   * anything else just redraws. */
   setState(partial: Partial<ViewState>): void {
     const before = this.state;
     this.state = { ...before, ...partial };
+    const times = this.info?.times ?? 1;
+    if (!Number.isInteger(this.state.time) || this.state.time < 0) this.state.time = 0;
+    if (this.info && this.state.time >= times) this.state.time = times - 1;
+    const stepChanged = this.state.time !== before.time;
+    const variableChanged = partial.variable !== undefined && partial.variable !== before.variable;
     // What the shading depends on; everything else (camera, colour, albedo, g, ms, ambient,
     // exposure, slices) is applied when drawing.
     const shadeKey = (s: ViewState) => JSON.stringify([s.light, s.model, s.model === 'thesis' ? 0 : s.sigmaT,
-      s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf)]);
+      s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf), s.up, s.zscale]);
     const reshade = shadeKey(before) !== shadeKey(this.state);
     if (partial.src !== undefined && partial.src !== before.src && partial.src !== null) {
-      this.load(partial.src).catch(() => undefined);
-    } else if (reshade && this.info) {
+      this.load(partial.src, undefined, partial.tf !== undefined, { variable: this.state.variable, time: this.state.time }).catch(() => undefined);
+    } else if (variableChanged && this.info) {
+      this.selectVariable(this.state.variable, before.variable, partial.tf !== undefined);
+    } else if ((reshade || stepChanged) && this.info) {
       this.setReady(false);
-      this.reshade(this.dragging);
+      this.reshade(this.dragging && !stepChanged);
     }
     this.emit('statechange', this.state);
     this.requestRedraw();
+  }
+
+  /** Plays the time series at `speed` steps per second (looping); each step is shaded ahead. */
+  play(speed = this.player.speed): void {
+    if (!(speed > 0 && Number.isFinite(speed))) throw new Error(`play: speed must be a positive number of steps per second, got ${speed}`);
+    this.player.speed = speed;
+    if (this.player.on || (this.info?.times ?? 1) < 2) {
+      this.emit('playstate', { playing: this.player.on, speed });
+      return;
+    }
+    this.player.on = true;
+    this.player.last = performance.now();
+    this.emit('playstate', { playing: true, speed });
+    // Shade further ahead now that it plays.
+    this.reshade(false);
+    this.playTick();
+  }
+
+  pause(): void {
+    if (this.player.timer) clearTimeout(this.player.timer);
+    this.player.timer = 0;
+    if (!this.player.on) return;
+    this.player.on = false;
+    this.emit('playstate', { playing: false, speed: this.player.speed });
+  }
+
+  get playing(): boolean {
+    return this.player.on;
+  }
+
+  get playSpeed(): number {
+    return this.player.speed;
+  }
+
+  /** Advances one step once the one asked for is on screen and its time (1/speed) is up. */
+  private playTick(): void {
+    this.player.timer = 0;
+    if (!this.player.on || this.disposed) return;
+    const n = this.info?.times ?? 1;
+    if (n < 2) {
+      this.pause();
+      return;
+    }
+    const period = 1000 / this.player.speed;
+    const now = performance.now();
+    const onScreen = this.shown !== null && this.shown.time === this.state.time && !this.scheduler.busy;
+    if (onScreen && now - this.player.last >= period - 2) {
+      this.player.last = now;
+      this.setState({ time: (this.state.time + 1) % n });
+    }
+    const wait = onScreen ? Math.max(4, period - (performance.now() - this.player.last)) : 8;
+    this.player.timer = setTimeout(() => this.playTick(), wait);
   }
 
   /** While true, light changes re-shade at half resolution if full shading is slow. */
   setDragging(on: boolean): void {
     const was = this.dragging;
     this.dragging = on;
-    if (was && !on && this.lastUpload?.half) this.reshade(false);
+    // On release: the full grid after a half-resolution preview, and (a time series) the steps ahead.
+    if (was && !on && (this.lastUpload?.half || (this.info?.times ?? 1) > 1)) this.reshade(false);
   }
 
   requestRedraw(): void {
@@ -232,6 +338,7 @@ export class CloudView extends EventTarget {
   dispose(): void {
     if (this.disposed) return;
     this.disposed = true;
+    this.pause();
     this.abort?.abort();
     this.worker.terminate();
     for (const p of this.pending.values()) p.reject(new Error('view disposed'));
@@ -262,16 +369,53 @@ export class CloudView extends EventTarget {
     else p.resolve(m);
   }
 
-  private async loadSource(source: LoadSource, signal?: AbortSignal): Promise<LoadedInfo> {
+  private async loadSource(source: LoadSource, signal: AbortSignal | undefined, selection: string | null, time: number): Promise<LoadedInfo> {
     const transfer = source.kind === 'bytes' ? [source.bytes.buffer] : source.kind === 'grid' ? [source.data.buffer] : [];
-    const reply = await this.request({ type: 'load', source }, transfer);
+    const reply = await this.request({ type: 'load', source, selection, time }, transfer);
     if (signal?.aborted) throw Object.assign(new Error('aborted'), { name: 'AbortError' });
     if (reply.type !== 'loaded') throw new Error('unexpected worker reply');
     return reply.info;
   }
 
+  /** The state follows what was opened: the variable (kept in links when there is a choice) and step. */
+  private applySelection(info: LoadedInfo): void {
+    this.state.variable = info.variables.length > 1 || info.selection !== info.defaultVariable ? info.selection : null;
+    this.state.time = info.time;
+    if (info.times < 2) this.pause();
+  }
+
+  /** Shows another variable or sum of the open dataset; on failure the previous one stays. */
+  private async selectVariable(variable: string | null, before: string | null, keepTransfer: boolean): Promise<void> {
+    const info0 = this.info!;
+    const seq = ++this.selectSeq, loads = this.loadCount;
+    const selection = variable ?? info0.defaultVariable;
+    if (selection === info0.selection) {
+      this.state.variable = info0.variables.length > 1 ? selection : null;
+      return;
+    }
+    this.setReady(false);
+    try {
+      const reply = await this.request({ type: 'select', selection, time: this.state.time });
+      if (reply.type !== 'loaded') throw new Error('unexpected worker reply');
+      // A newer file, or a newer choice of variable, wins.
+      if (seq !== this.selectSeq || loads !== this.loadCount || this.disposed) return;
+      const info: LoadedInfo = { ...reply.info, ...(info0.files ? { files: info0.files } : {}) };
+      this.applySelection(info);
+      if (this.autoTransfer && !keepTransfer) this.state.tf = this.autoTransfer(info);
+      this.afterLoad(info);
+    } catch (e) {
+      if (this.disposed) return;
+      if (seq !== this.selectSeq || loads !== this.loadCount) return;
+      this.state.variable = before;
+      this.emit('statechange', this.state);
+      this.fail((e as Error).message);
+      this.maybeReady();
+    }
+  }
+
   private afterLoad(info: LoadedInfo): void {
     this.info = info;
+    this.shown = null;
     this.generation++;
     this.emit('load', info);
     this.emit('statechange', this.state);
@@ -282,24 +426,54 @@ export class CloudView extends EventTarget {
     this.scheduler.submit({ generation: this.generation, half: half && this.lastFullShadeMs > HALF_RES_ABOVE_MS });
   }
 
+  /** Steps to shade ahead of the one asked for: the next one when paused, more when playing fast. */
+  private aheadCount(): number {
+    const n = this.info?.times ?? 1;
+    // Not while the light is dragged: each move would shade the next steps too.
+    if (n < 2 || this.dragging) return 0;
+    if (!this.player.on) return 1;
+    const need = Math.ceil((this.player.speed * Math.max(1, this.lastStepMs)) / 1000) + 1;
+    return Math.min(MAX_AHEAD, n - 1, Math.max(2, need));
+  }
+
   private async runShade(job: ShadeJob): Promise<void> {
-    if (this.disposed) return;
+    if (this.disposed || !this.info) return;
+    const info = this.info;
+    const time = Math.min(this.state.time, info.times - 1);
     try {
       const reply = await this.request({ type: 'shade', tf: this.state.tf, light: this.state.light, order: this.state.order,
-        half: job.half, model: this.state.model, sigmaT: this.state.sigmaT });
+        half: job.half, model: this.state.model, sigmaT: this.state.sigmaT, selection: info.selection, time, ahead: this.aheadCount(),
+        up: this.state.up, zscale: this.state.zscale });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
+      if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;
       this.stats.shadeMs = reply.ms;
       this.stats.shadeHalf = reply.half;
-      this.lastUpload = { dims: reply.dims, texels: reply.texels, half: reply.half, model: reply.model };
-      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.texels);
+      this.stats.step = info.times > 1 ? { time: reply.time, times: info.times, cached: reply.cached } : null;
+      this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model };
+      // The spacing the worker shaded with (true proportions, exaggerated up axis).
+      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.texels, reply.spacing);
       this.shadedGeneration = job.generation;
-      this.emit('shade', { ms: reply.ms, half: reply.half, dims: reply.dims, replaced: reply.replaced });
+      const stepChanged = this.shown?.time !== reply.time;
+      this.shown = { selection: reply.selection, time: reply.time };
+      // The step's own values (range, histogram) replace the previous step's, all at once.
+      this.info = { ...info, ...reply.step, name: info.name };
+      this.emit('shade', { ms: reply.ms, half: reply.half, dims: reply.dims, replaced: reply.replaced, time: reply.time, cached: reply.cached });
+      if (stepChanged) this.emit('step', { time: reply.time, times: info.times, stepName: reply.step.stepName ?? null });
       // A half-resolution preview that is no longer needed is replaced by the full grid.
       if (reply.half && !this.dragging) this.reshade(false);
       this.requestRedraw();
     } catch (e) {
-      if (!this.disposed) this.fail((e as Error).message);
+      if (this.disposed) return;
+      // A step that cannot be read: the last good frame stays, and so does its time.
+      if (job.generation === this.generation && this.shown && this.state.time !== this.shown.time) {
+        this.pause();
+        this.state = { ...this.state, time: this.shown.time };
+        this.emit('statechange', this.state);
+      }
+      this.fail((e as Error).message);
+      // The frame after this job ends sets the ready flag again (the last good frame is drawn).
+      this.requestRedraw();
     }
   }
 
@@ -310,7 +484,7 @@ export class CloudView extends EventTarget {
   private restoreContext(): void {
     this.lost = false;
     this.renderer = new VolumeRenderer(this.gl);
-    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels);
+    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels, this.lastUpload.spacing);
     this.requestRedraw();
   }
 

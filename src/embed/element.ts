@@ -1,4 +1,4 @@
-// <cloud-view src="..." light="x,y,z" sun="x,y,z" camera="x,y,z" target="x,y,z" controls="none|minimal|full">:
+// <cloud-view src="..." light="x,y,z" sun="x,y,z" camera="x,y,z" target="x,y,z" var="QCLOUD" time="2" controls="none|minimal|full">:
 // one tag for a dashboard. Attributes are live (changing light relights); the element fires
 // the view's events (load, shade, frame, error, ready) and frees GPU and worker when removed.
 import { CloudView, type Controls } from './cloud-view.js';
@@ -8,7 +8,7 @@ import { autoTransfer } from '../app/auto-transfer.js';
 export { CloudView };
 
 const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'model', 'order', 'slices', 'tf',
-  'controls', 'jitter', 'sigma-t', 'albedo', 'g', 'ms', 'ambient', 'exposure'] as const;
+  'controls', 'jitter', 'sigma-t', 'albedo', 'g', 'ms', 'ambient', 'exposure', 'var', 'time', 'zscale'] as const;
 
 /** Reads the element's attributes through the same validation as a URL fragment. */
 function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: string[] } {
@@ -46,7 +46,8 @@ export class CloudViewElement extends HTMLElement {
       this.dispatchEvent(new CustomEvent('error', { detail: { message: (e as Error).message } }));
       return;
     }
-    for (const type of ['load', 'shade', 'frame', 'error', 'ready', 'busy', 'statechange']) {
+    this.view.addEventListener('notice', (e) => console.warn(`<cloud-view>: ${(e as CustomEvent<{ message: string }>).detail.message}`));
+    for (const type of ['load', 'shade', 'step', 'frame', 'error', 'notice', 'ready', 'busy', 'statechange', 'playstate']) {
       this.view.addEventListener(type, (e) => {
         this.toggleAttribute('ready', this.view?.ready ?? false);
         this.dispatchEvent(new CustomEvent(type, { detail: (e as CustomEvent).detail }));
@@ -58,7 +59,7 @@ export class CloudViewElement extends HTMLElement {
   /** Loads the src; a sample's own up axis gives way to an up attribute, as tf to a tf attribute. */
   private loadSrc(state: ViewState): void {
     const view = this.view;
-    view?.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf'))
+    view?.load(state.src ?? 'sample:procedural', undefined, this.hasAttribute('tf'), { variable: state.variable, time: state.time })
       .then(() => { if (this.view === view && this.hasAttribute('up') && view.state.up !== state.up) view.setState({ up: state.up }); })
       .catch(() => undefined);
   }
@@ -95,6 +96,9 @@ export class CloudViewElement extends HTMLElement {
     else if (name === 'ms') patch.ms = state.ms;
     else if (name === 'ambient') patch.ambient = state.ambient;
     else if (name === 'exposure') patch.exposure = state.exposure;
+    else if (name === 'var') patch.variable = state.variable;
+    else if (name === 'time') patch.time = state.time;
+    else if (name === 'zscale') patch.zscale = state.zscale;
     this.view.setState(patch);
   }
 }

@@ -36,5 +36,16 @@ export function netcdfDataset(listing: NetcdfListing, name: string, format: stri
     name, format, variables, defaultVariable: defaultVariableOf(variables, name),
     read: async (variable, time) => read(variable, time),
   };
-  return { ...plain, read: async (variable, time) => wrfLevels(plain, await read(variable, time), variable, time) };
+  return { ...plain, read: async (variable, time) => completeSpacing(await wrfLevels(plain, await read(variable, time), variable, time)) };
+}
+
+/**
+ * Spacing is used only when every axis has one: DX/DY without a vertical coordinate (no PH/PHB)
+ * would make a 16-level grid 1 m tall under 3 km cells. Such a grid keeps cubic voxels, and the
+ * horizontal spacing is kept in meta for `info`.
+ */
+function completeSpacing(g: Grid): Grid {
+  const [dx, dy, dz] = g.spacing;
+  if (g.levels || g.meta.spacingUnits || dz !== 1 || (dx === 1 && dy === 1)) return g;
+  return { ...g, spacing: [1, 1, 1], meta: { ...g.meta, horizontalSpacing: `${dx}, ${dy} (no vertical coordinate: cubic voxels)` } };
 }

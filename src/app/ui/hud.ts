@@ -10,5 +10,6 @@ export function formatHud(s: ViewStats): string {
     `slices   ${s.slices}${s.lod ? '  (half-res texture)' : ''}`,
     `grid     ${s.dims ? s.dims.join(' x ') : '-'}`,
     `texture  ${mb} MB`,
+    ...(s.step ? [`step     ${s.step.time + 1} / ${s.step.times}${s.step.cached ? '  (shaded ahead)' : ''}`] : []),
   ].join('\n');
 }

@@ -1,13 +1,19 @@
-// The control panel: source, light, model and order, slices, transfer function, link.
+// The control panel: source (file, folder, sample; variable picker), light, model and order,
+// slices, transfer function, link.
 import type { CloudView } from '../../embed/cloud-view.js';
 import { ORDERS, type Light } from '../../core/cloudview.js';
 import { length, normalize, type Vec3 } from '../../render/camera.js';
 import { TransferWidget } from './tf-widget.js';
 import { el, labelled, select } from './dom.js';
 import type { ViewState } from '../state.js';
+import type { FolderFile } from '../protocol.js';
+import { VariablePicker } from './variable-picker.js';
 
 export interface PanelHooks {
-  openFile(file: File): void;
+  /** One file, or several (a time series). */
+  openFiles(files: File[]): void;
+  /** A folder chosen with the folder picker: a Zarr store, or its files as a series. */
+  openFolder(files: FolderFile[]): void;
   openSample(id: string): void;
   copyLink(): void;
   samples: readonly { id: string; title: string }[];
@@ -28,6 +34,9 @@ export class Panel {
   private manual: HTMLInputElement;
   private lod: HTMLInputElement;
   private up: HTMLSelectElement;
+  /** Vertical exaggeration, log2 slider (1/4 .. 256). */
+  private zscale: HTMLInputElement;
+  private zscaleText: HTMLElement;
   private model: HTMLSelectElement;
   private sigma: HTMLInputElement;
   private sigmaText: HTMLSpanElement;
@@ -40,10 +49,24 @@ export class Panel {
   private sample: HTMLSelectElement;
   readonly linkNote: HTMLParagraphElement;
   readonly source: HTMLParagraphElement;
+  readonly variables: VariablePicker;
 
   constructor(root: HTMLElement, private view: CloudView, hooks: PanelHooks) {
-    const file = el('input', { type: 'file', accept: '.nrrd,.nhdr,.raw,.vol' });
-    file.onchange = () => { if (file.files?.[0]) hooks.openFile(file.files[0]); file.value = ''; };
+    const file = el('input', { type: 'file', multiple: true, 'aria-label': 'open files', class: 'hidden-input',
+      accept: '.nrrd,.nhdr,.raw,.vol,.nc,.nc3,.nc4,.cdf,.h5,.hdf5,.vdb,.nvdb,.json,.txt,.dat' });
+    file.onchange = () => { if (file.files?.length) hooks.openFiles([...file.files]); file.value = ''; };
+    // A folder (a Zarr store, or files of a time series); webkitdirectory is the attribute every browser knows.
+    const folder = el('input', { type: 'file', webkitdirectory: true, 'aria-label': 'open folder', class: 'hidden-input' });
+    folder.onchange = () => {
+      const files = [...(folder.files ?? [])].map((f) => ({ path: f.webkitRelativePath || f.name, file: f }));
+      if (files.length) hooks.openFolder(files);
+      folder.value = '';
+    };
+    const fileButton = el('button', { type: 'button', text: 'Files...', title: 'open a file, or several as a time series' });
+    fileButton.onclick = () => file.click();
+    const folderButton = el('button', { type: 'button', text: 'Folder...', title: 'open a Zarr store or a folder of time steps' });
+    folderButton.onclick = () => folder.click();
+    this.variables = new VariablePicker(view);
     this.sample = select([['', 'sample...'], ...hooks.samples.map((s) => [s.id, s.title] as const)], '');
     this.sample.onchange = () => { if (this.sample.value) hooks.openSample(this.sample.value); this.sample.value = ''; };
     this.source = el('p', { class: 'hint' });
@@ -78,20 +101,25 @@ export class Panel {
     this.manual = el('input', { type: 'number', min: 1, max: 4000, step: 10, value: 100 });
     this.lod = el('input', { type: 'checkbox' });
     this.up = select([['z', 'z up (forecast grids)'], ['y', 'y up']], 'z');
+    this.zscale = el('input', { type: 'range', min: -2, max: 8, step: 0.01, 'aria-label': 'vertical exaggeration' });
+    this.zscale.oninput = () => view.setState({ zscale: Number((2 ** Number(this.zscale.value)).toPrecision(3)) });
+    this.zscaleText = el('span', { class: 'hint' });
     const copy = el('button', { type: 'button', text: 'Copy link' });
     copy.onclick = () => hooks.copyLink();
     this.linkNote = el('p', { class: 'hint' });
     this.tf = new TransferWidget(view.state.tf, (tf) => view.setState({ tf }));
 
     root.append(
-      el('h2', { text: 'Cloud' }), el('div', { class: 'row' }, this.sample, file), this.source,
-      el('p', { class: 'hint', text: 'Or drop a file anywhere: NRRD, raw (asks for dims), Mitsuba .vol.' }),
+      el('h2', { text: 'Cloud' }), el('div', { class: 'row' }, fileButton, folderButton, this.sample, file, folder), this.source,
+      this.variables.element,
+      el('p', { class: 'hint', text: 'Or drop files anywhere: NRRD, NetCDF, VDB, raw (asks for dims), Mitsuba .vol; several files: a time series; a Zarr folder.' }),
       el('h2', { text: 'Light' }), labelled('kind', this.kind), labelled('distance', this.dist), this.distText,
       labelled('colour', this.color), labelled('intensity', this.intensity),
       el('p', { class: 'hint', text: 'Shift-drag or right-drag on the view moves the light around the cloud.' }),
       el('h2', { text: 'Shading' }), labelled('model', this.model), labelled('order', this.order), this.physicalBox,
       el('h2', { text: 'Rendering' }), labelled('slices', this.slices), labelled('manual slices', this.manual),
       labelled('half-res texture when far', this.lod), labelled('up axis', this.up),
+      labelled('vertical exaggeration', this.zscale), this.zscaleText,
       el('p', { class: 'hint', text: 'Drag: orbit. Wheel: zoom. Ctrl/middle-drag: pan. WASD QE: fly, arrows: look.' }),
       el('h2', { text: 'Transfer function' }), this.tf.element,
       el('h2', { text: 'Share' }), copy, this.linkNote,
@@ -122,13 +150,17 @@ export class Panel {
     this.lod.onchange = () => view.setState({ lod: this.lod.checked });
     this.up.onchange = () => view.setState({ up: this.up.value as 'z' | 'y' });
     view.addEventListener('statechange', () => this.sync());
-    view.addEventListener('load', () => {
+    // A new file or variable, and each time step: its range and histogram.
+    const describe = () => {
       const info = view.info;
       if (info) {
         this.tf.setHistogram(info.histogram, info.min, info.max);
-        this.source.textContent = `${info.name}: ${info.format}, ${info.dims.join(' x ')} ${info.valueType}, values ${info.min.toPrecision(3)}..${info.max.toPrecision(3)}`;
+        const resampled = info.meta.resampled ? `; ${info.meta.resampled}` : '';
+        this.source.textContent = `${info.name}: ${info.format}, ${info.dims.join(' x ')} ${info.valueType}, values ${info.min.toPrecision(3)}..${info.max.toPrecision(3)}${resampled}`;
       }
-    });
+    };
+    view.addEventListener('load', describe);
+    view.addEventListener('step', describe);
     this.sync();
   }
 
@@ -174,6 +206,8 @@ export class Panel {
     if (typeof s.slices === 'number') this.manual.value = String(s.slices);
     this.lod.checked = s.lod;
     this.up.value = s.up;
+    if (document.activeElement !== this.zscale) this.zscale.value = String(Math.log2(s.zscale));
+    this.zscaleText.textContent = s.zscale === 1 ? 'x1: true proportions' : `x${s.zscale} along the up axis`;
     this.tf.set(s.tf);
   }
 }
