@@ -2,6 +2,7 @@
 // Runs in the page as well as in Node: no Node imports; gzip goes through DecompressionStream.
 import { type Grid, GridError, type ValueType, checkDims } from './grid.js';
 import { type Endian, bytesPerValue, decodeValues, encodeValues } from './values.js';
+import { InflateError, inflateCapped } from './inflate.js';
 
 type Encoding = 'raw' | 'gzip' | 'ascii';
 
@@ -389,69 +390,25 @@ function parseAsciiValue(tok: string, index: number, name: string): number {
 }
 
 /**
- * Input fed to the inflater at a time. Node's inflater honours backpressure within a chunk
- * anyway; slicing bounds the work past a too-large output on any implementation.
- */
-const INFLATE_SLICE = 65536;
-
-/**
  * Inflates gzip (or zlib) data, drops the first `skip` bytes and returns the next `need`,
  * which must be all there is. Stops as soon as the output would exceed that (a zip bomb is
  * never inflated in full); a truncated or corrupt stream throws.
  */
 async function inflate(src: Uint8Array, skip: number, need: number, name: string): Promise<Uint8Array> {
-  if (typeof DecompressionStream !== 'function') {
-    throw new GridError(name, 'encoding', 'gzip needs DecompressionStream, which this environment lacks');
-  }
   const expected = skip + need;
-  // Some writers emit a zlib stream (first byte 0x78) and call it gzip.
-  const ds = new DecompressionStream(src[0] === 0x78 ? 'deflate' : 'gzip');
-  const writer = ds.writable.getWriter();
-  void (async () => {
-    try {
-      for (let i = 0; i < src.length; i += INFLATE_SLICE) {
-        // A copy: never hands the caller's (possibly shared) buffer to the stream.
-        await writer.write(src.slice(i, i + INFLATE_SLICE));
-      }
-      await writer.close();
-    } catch {
-      // The readable side reports the error.
-    }
-  })();
-  const reader = ds.readable.getReader();
-  const chunks: Uint8Array[] = [];
-  let total = 0;
+  let out: Uint8Array;
   try {
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      if (total + value.length > expected) {
-        throw new GridError(name, 'data', 'gzip data inflates to more than the sizes hold', `${expected} bytes`, `over ${expected} bytes`);
-      }
-      // Keep only what lies past the skip.
-      const from = Math.max(0, skip - total);
-      if (from < value.length) chunks.push(value.subarray(from));
-      total += value.length;
-    }
+    // Some writers emit a zlib stream (first byte 0x78) and call it gzip.
+    out = await inflateCapped(src, src[0] === 0x78 ? 'deflate' : 'gzip', expected);
   } catch (e) {
-    reader.cancel().catch(() => undefined);
-    if (e instanceof GridError) throw e;
-    throw new GridError(name, 'data', `corrupt or truncated gzip data (${e instanceof Error ? e.message : String(e)})`,
-      `${expected} bytes after inflating`, `${total} bytes, then an error`);
+    if (!(e instanceof InflateError)) throw e;
+    if (e.reason === 'unavailable') throw new GridError(name, 'encoding', 'gzip needs DecompressionStream, which this environment lacks');
+    if (e.reason === 'over') throw new GridError(name, 'data', 'gzip data inflates to more than the sizes hold', `${expected} bytes`, `over ${expected} bytes`);
+    throw new GridError(name, 'data', `corrupt or truncated gzip data (${e.message})`,
+      `${expected} bytes after inflating`, `${e.produced} bytes, then an error`);
   }
-  if (total < expected) throw new GridError(name, 'data', 'truncated gzip data', `${expected} bytes after inflating`, `${total} bytes`);
-  return concat(chunks, need);
-}
-
-function concat(chunks: Uint8Array[], length: number): Uint8Array {
-  if (chunks.length === 1) return chunks[0];
-  const out = new Uint8Array(length);
-  let at = 0;
-  for (const c of chunks) {
-    out.set(c, at);
-    at += c.length;
-  }
-  return out;
+  if (out.length < expected) throw new GridError(name, 'data', 'truncated gzip data', `${expected} bytes after inflating`, `${out.length} bytes`);
+  return skip ? out.subarray(skip) : out;
 }
 
 // ---- writer ------------------------------------------------------------------------------

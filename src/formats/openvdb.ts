@@ -31,6 +31,7 @@
 import { type Grid, GridError, type ValueType, checkDims } from './grid.js';
 import { halfToFloat } from './mitsuba.js';
 import { decodeValues } from './values.js';
+import { InflateError, inflateCapped } from './inflate.js';
 
 export interface VdbOptions {
   /** The grid to read, by name (default: "density", else the first float grid). */
@@ -592,40 +593,18 @@ function expandInactive(stored: Float32Array, count: number, valueMask: Uint8Arr
 
 /** Inflates one zlib stream to exactly `expected` bytes, stopping as soon as it would give more. */
 async function inflate(src: Uint8Array, expected: number, file: string, field: string): Promise<Uint8Array> {
-  if (typeof DecompressionStream !== 'function') {
-    throw new GridError(file, field, 'zip needs DecompressionStream, which this environment lacks');
-  }
   if (expected > MAX_CHUNK) throw new GridError(file, field, 'zip chunk too large', `at most ${MAX_CHUNK} bytes`, `${expected} bytes`);
-  const ds = new DecompressionStream('deflate');
-  const writer = ds.writable.getWriter();
-  void (async () => {
-    try {
-      for (let i = 0; i < src.length; i += 65536) await writer.write(src.slice(i, i + 65536));
-      await writer.close();
-    } catch {
-      // The readable side reports the error.
-    }
-  })();
-  const reader = ds.readable.getReader();
-  const out = new Uint8Array(expected);
-  let total = 0;
+  let out: Uint8Array;
   try {
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      if (total + value.length > expected) {
-        throw new GridError(file, field, 'zip data inflates to more than the node holds', `${expected} bytes`, `over ${expected} bytes`);
-      }
-      out.set(value, total);
-      total += value.length;
-    }
+    out = await inflateCapped(src, 'deflate', expected);
   } catch (e) {
-    reader.cancel().catch(() => undefined);
-    if (e instanceof GridError) throw e;
-    throw new GridError(file, field, `corrupt or truncated zip data (${e instanceof Error ? e.message : String(e)})`,
-      `${expected} bytes after inflating`, `${total} bytes, then an error`);
+    if (!(e instanceof InflateError)) throw e;
+    if (e.reason === 'unavailable') throw new GridError(file, field, 'zip needs DecompressionStream, which this environment lacks');
+    if (e.reason === 'over') throw new GridError(file, field, 'zip data inflates to more than the node holds', `${expected} bytes`, `over ${expected} bytes`);
+    throw new GridError(file, field, `corrupt or truncated zip data (${e.message})`,
+      `${expected} bytes after inflating`, `${e.produced} bytes, then an error`);
   }
-  if (total < expected) throw new GridError(file, field, 'truncated zip data', `${expected} bytes after inflating`, `${total} bytes`);
+  if (out.length < expected) throw new GridError(file, field, 'truncated zip data', `${expected} bytes after inflating`, `${out.length} bytes`);
   return out;
 }
 

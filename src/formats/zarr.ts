@@ -4,6 +4,7 @@
 // zlib and gzip go through DecompressionStream.
 import { type Grid, GridError, type ValueType, MAX_VOXELS, checkDims } from './grid.js';
 import { type Endian, bytesPerValue, decodeValues } from './values.js';
+import { InflateError, inflateCapped } from './inflate.js';
 
 /** Returns the bytes stored under a key, or null when there is none. */
 export type ZarrStore = (key: string) => Promise<Uint8Array | null>;
@@ -537,44 +538,19 @@ async function decodeChunk(raw: Uint8Array, compressor: Compressor, need: number
   return inflate(raw, compressor === 'zlib' ? 'deflate' : 'gzip', need, f);
 }
 
-/** Input fed to the inflater at a time (bounds the work past a too-large output). */
-const INFLATE_SLICE = 65536;
-
 /** Inflates a chunk, which must give exactly `need` bytes; stops as soon as it would give more. */
 async function inflate(src: Uint8Array, format: 'deflate' | 'gzip', need: number, f: string): Promise<Uint8Array> {
   const label = format === 'deflate' ? 'zlib' : 'gzip';
-  if (typeof DecompressionStream !== 'function') {
-    throw new GridError(f, 'chunk', `${label} needs DecompressionStream, which this environment lacks`);
-  }
-  const ds = new DecompressionStream(format);
-  const writer = ds.writable.getWriter();
-  void (async () => {
-    try {
-      for (let i = 0; i < src.length; i += INFLATE_SLICE) await writer.write(src.slice(i, i + INFLATE_SLICE));
-      await writer.close();
-    } catch {
-      // The readable side reports the error.
-    }
-  })();
-  const reader = ds.readable.getReader();
-  const out = new Uint8Array(need);
-  let total = 0;
+  let out: Uint8Array;
   try {
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      if (total + value.length > need) {
-        throw new GridError(f, 'chunk', `${label} data inflates to more than a chunk holds`, `${need} bytes`, `over ${need} bytes`);
-      }
-      out.set(value, total);
-      total += value.length;
-    }
+    out = await inflateCapped(src, format, need);
   } catch (e) {
-    reader.cancel().catch(() => undefined);
-    if (e instanceof GridError) throw e;
-    throw new GridError(f, 'chunk', `corrupt or truncated ${label} data (${e instanceof Error ? e.message : String(e)})`,
-      `${need} bytes after inflating`, `${total} bytes, then an error`);
+    if (!(e instanceof InflateError)) throw e;
+    if (e.reason === 'unavailable') throw new GridError(f, 'chunk', `${label} needs DecompressionStream, which this environment lacks`);
+    if (e.reason === 'over') throw new GridError(f, 'chunk', `${label} data inflates to more than a chunk holds`, `${need} bytes`, `over ${need} bytes`);
+    throw new GridError(f, 'chunk', `corrupt or truncated ${label} data (${e.message})`,
+      `${need} bytes after inflating`, `${e.produced} bytes, then an error`);
   }
-  if (total < need) throw new GridError(f, 'chunk', `truncated ${label} data`, `${need} bytes after inflating`, `${total} bytes`);
+  if (out.length < need) throw new GridError(f, 'chunk', `truncated ${label} data`, `${need} bytes after inflating`, `${out.length} bytes`);
   return out;
 }

@@ -3,6 +3,7 @@
 // bombs), shuffle (2) and fletcher32 (3, checksum verified). Any other filter is refused up
 // front, by name and id, before a chunk is read.
 import { type Context, Cursor, decodeText, fail, hex } from './reader.js';
+import { InflateError, inflateCapped } from '../inflate.js';
 
 export interface Filter {
   id: number;
@@ -138,53 +139,17 @@ export function unshuffle(b: Uint8Array, size: number): Uint8Array {
 
 // ---- deflate ----------------------------------------------------------------------------------
 
-const INFLATE_SLICE = 1 << 16;
-
 /**
- * Inflates a zlib stream. Output is collected as it arrives and the stream is stopped once it
- * passes `cap` bytes, so a small crafted chunk cannot make the reader allocate more than the
- * chunk it claims to hold.
+ * Inflates a zlib stream. The stream is stopped once it passes `cap` bytes, so a small crafted
+ * chunk cannot make the reader allocate more than the chunk it claims to hold.
  */
 export async function inflate(ctx: Context, src: Uint8Array, cap: number, field: string): Promise<Uint8Array> {
-  if (typeof DecompressionStream !== 'function') {
-    fail(ctx, field, 'deflate-compressed chunks need DecompressionStream, which this environment lacks');
-  }
-  const ds = new DecompressionStream('deflate');
-  const writer = ds.writable.getWriter();
-  void (async () => {
-    try {
-      for (let i = 0; i < src.length; i += INFLATE_SLICE) await writer.write(src.slice(i, i + INFLATE_SLICE));
-      await writer.close();
-    } catch {
-      // The readable side reports the error.
-    }
-  })();
-  const reader = ds.readable.getReader();
-  const parts: Uint8Array[] = [];
-  let total = 0;
   try {
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      total += value.length;
-      if (total > cap) {
-        throw new RangeError('over cap');
-      }
-      parts.push(value);
-    }
+    return await inflateCapped(src, 'deflate', cap);
   } catch (e) {
-    reader.cancel().catch(() => undefined);
-    writer.abort().catch(() => undefined);
-    if (total > cap) fail(ctx, field, 'deflate data inflates to more than a chunk holds', `${cap} bytes`, `over ${cap} bytes`);
-    fail(ctx, field, `corrupt or truncated deflate data (${e instanceof Error ? e.message : String(e)})`,
-      `up to ${cap} bytes after inflating`, `${total} bytes, then an error`);
+    if (!(e instanceof InflateError)) throw e;
+    if (e.reason === 'unavailable') fail(ctx, field, 'deflate-compressed chunks need DecompressionStream, which this environment lacks');
+    if (e.reason === 'over') fail(ctx, field, 'deflate data inflates to more than a chunk holds', `${cap} bytes`, `over ${cap} bytes`);
+    fail(ctx, field, `corrupt or truncated deflate data (${e.message})`, `up to ${cap} bytes after inflating`, `${e.produced} bytes, then an error`);
   }
-  if (parts.length === 1) return parts[0];
-  const out = new Uint8Array(total);
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
 }
