@@ -1,6 +1,8 @@
 // Fetches a remote grid with a size limit and progress; errors say what went wrong (CORS or
 // network, HTTP status, too large) instead of a bare TypeError.
 
+import { readBodyCapped } from '../formats/read-body.js';
+
 export const DEFAULT_FETCH_LIMIT = 512 * 1024 * 1024;
 
 export async function fetchLimited(url: string, limit = DEFAULT_FETCH_LIMIT,
@@ -16,26 +18,7 @@ export async function fetchLimited(url: string, limit = DEFAULT_FETCH_LIMIT,
   const header = response.headers.get('content-length');
   const total = header !== null && /^\d+$/.test(header) ? Number(header) : null;
   if (total !== null && total > limit) throw new Error(`${url}: file too large (${total} bytes, limit ${limit})`);
-  if (!response.body) return new Uint8Array(await response.arrayBuffer());
-  const reader = response.body.getReader();
-  const chunks: Uint8Array[] = [];
-  let loaded = 0;
-  for (;;) {
-    const { done, value } = await reader.read();
-    if (done) break;
-    loaded += value.length;
-    if (loaded > limit) {
-      await reader.cancel();
-      throw new Error(`${url}: file too large (over the ${limit}-byte limit)`);
-    }
-    chunks.push(value);
-    onProgress?.(loaded, total);
-  }
-  const out = new Uint8Array(loaded);
-  let offset = 0;
-  for (const c of chunks) {
-    out.set(c, offset);
-    offset += c.length;
-  }
-  return out;
+  const bytes = await readBodyCapped(response, limit, (loaded) => onProgress?.(loaded, total));
+  if (!bytes) throw new Error(`${url}: file too large (over the ${limit}-byte limit)`);
+  return bytes;
 }

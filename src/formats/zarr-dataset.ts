@@ -6,6 +6,7 @@
 // dimension_names. Also a store over HTTP(S) with size limits. Runs in the page and in Node.
 import { type Dataset, type VariableInfo, defaultVariableOf } from './dataset.js';
 import { GridError } from './grid.js';
+import { readBodyCapped } from './read-body.js';
 import {
   type ZarrArrayInfo, type ZarrStore, normalizeZarrFiles, readZarr, zarrArrayInfo, zarrConsolidatedArrays,
   zarrRootKind, zarrStoreFromFiles,
@@ -223,35 +224,14 @@ export function zarrHttpStore(url: string, options: HttpStoreOptions = {}): Zarr
     if (length !== null && total + length > maxTotal) {
       await refuse(`store too large (${total + length} bytes so far, limit ${maxTotal} bytes in all)`);
     }
-    if (!response.body) {
-      const b = new Uint8Array(await response.arrayBuffer());
-      if (b.length > maxKey) throw new Error(`response too large (${b.length} bytes, limit ${maxKey} bytes per key)`);
-      total += b.length;
-      if (total > maxTotal) throw new Error(`store too large (over the limit of ${maxTotal} bytes in all)`);
-      return b;
+    // The tighter of the two limits decides what a too-large response is called.
+    const perKey = maxKey <= maxTotal - total;
+    const bytes = await readBodyCapped(response, perKey ? maxKey : maxTotal - total);
+    if (!bytes) {
+      throw new Error(perKey ? `response too large (over the limit of ${maxKey} bytes per key)`
+        : `store too large (over the limit of ${maxTotal} bytes in all)`);
     }
-    const reader = response.body.getReader();
-    const chunks: Uint8Array[] = [];
-    let loaded = 0;
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) break;
-      loaded += value.length;
-      if (loaded > maxKey || total + loaded > maxTotal) {
-        await reader.cancel().catch(() => undefined);
-        throw new Error(loaded > maxKey
-          ? `response too large (over the limit of ${maxKey} bytes per key)`
-          : `store too large (over the limit of ${maxTotal} bytes in all)`);
-      }
-      chunks.push(value);
-    }
-    total += loaded;
-    const out = new Uint8Array(loaded);
-    let offset = 0;
-    for (const c of chunks) {
-      out.set(c, offset);
-      offset += c.length;
-    }
-    return out;
+    total += bytes.length;
+    return bytes;
   };
 }
