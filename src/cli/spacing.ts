@@ -2,7 +2,7 @@
 // the voxel spacing in true proportions (the file's per-axis spacing), optionally with the
 // vertical (z) axis exaggerated, or cubic voxels with --cubic (the layout before spacing).
 import type { Spacing } from '../core/cloudview.js';
-import { displaySpacing, spacingIsValid } from '../core/voxel-size.js';
+import { spacingIsValid } from '../core/voxel-size.js';
 import type { Grid } from '../formats/grid.js';
 import { resampleLevels } from '../formats/resample.js';
 import { flagString, type ParsedArgs, UsageError } from './args.js';
@@ -28,8 +28,9 @@ export function shadingGrid(read: Grid, args: ParsedArgs): ShadingGrid {
   const grid = resampleLevels(read);
   if (args.flags.has('--cubic')) return { grid, spacing: undefined, note: null };
   const wanted: Spacing = [grid.spacing[0], grid.spacing[1], grid.spacing[2] * exaggeration];
-  const spacing = displaySpacing(grid.spacing, 'z', exaggeration);
-  const note = spacingIsValid(wanted) ? null : `spacing ${wanted.join(', ')} is not usable (not finite and > 0, or axes over 1e6 apart): cubic voxels instead`;
-  const cubic = spacing[0] === spacing[1] && spacing[1] === spacing[2];
-  return { grid, spacing: cubic ? undefined : spacing, note };
+  if (!spacingIsValid(wanted)) {
+    return { grid, spacing: undefined, note: `spacing ${wanted.join(', ')} is not usable (not finite and > 0, or axes over 1e6 apart): cubic voxels instead` };
+  }
+  const cubic = wanted[0] === wanted[1] && wanted[1] === wanted[2];
+  return { grid, spacing: cubic ? undefined : wanted, note: null };
 }

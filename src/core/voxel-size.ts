@@ -28,11 +28,6 @@ export function boxHalf(dims: readonly [number, number, number], spacing?: Spaci
   return [(dims[0] * h[0]) / 2, (dims[1] * h[1]) / 2, (dims[2] * h[2]) / 2];
 }
 
-/** The one length per-voxel constants refer to for uneven spacing: the geometric mean (cv_mean_voxel). */
-export function meanVoxel(h: readonly number[]): number {
-  return h[0] === h[1] && h[1] === h[2] ? h[0] : Math.cbrt(h[0] * h[1] * h[2]);
-}
-
 /**
  * The spacing the core and the renderer get: the file's spacing with the vertical axis (the
  * view's up axis) stretched by `exaggeration`. Spacing the core would refuse (NaN, 0, ratios

@@ -2,7 +2,7 @@
 // leading Time/time (or record) dimension, and WRF's vertical coordinate when the file has it.
 import { type Dataset, type VariableInfo, defaultVariableOf } from './dataset.js';
 import type { Grid } from './grid.js';
-import { wrfLevels } from './wrf.js';
+import { type WLevelCache, wrfLevels } from './wrf.js';
 
 /** What listNetcdf3 / listNetcdf4 return. */
 export interface NetcdfListing {
@@ -36,7 +36,11 @@ export function netcdfDataset(listing: NetcdfListing, name: string, format: stri
     name, format, variables, defaultVariable: defaultVariableOf(variables, name),
     read: async (variable, time) => read(variable, time),
   };
-  return { ...plain, read: async (variable, time) => completeSpacing(await wrfLevels(plain, await read(variable, time), variable, time)) };
+  const levelCache: WLevelCache = new Map();
+  return {
+    ...plain,
+    read: async (variable, time) => completeSpacing(await wrfLevels(plain, await read(variable, time), variable, time, levelCache)),
+  };
 }
 
 /**

@@ -8,8 +8,30 @@ import type { Grid } from './grid.js';
 
 const G = 9.81;
 
-/** Adds `levels` (metres) and a vertical spacing to a WRF variable's grid; other grids pass through. */
-export async function wrfLevels(ds: Dataset, grid: Grid, variable: string, time: number): Promise<Grid> {
+/** Domain-mean heights of the w levels at a time step, or null when PH/PHB give none. */
+export type WLevelCache = Map<number, Promise<number[] | null>>;
+
+async function meanWLevels(ds: Dataset, t: number, plane: number, ns: number): Promise<number[] | null> {
+  const [a, b] = [await ds.read('PH', t), await ds.read('PHB', t)];
+  const wLevels: number[] = [];
+  for (let k = 0; k < ns; k++) {
+    let sum = 0, count = 0;
+    for (let i = k * plane; i < (k + 1) * plane; i++) {
+      const z = (a.data[i] + b.data[i]) / G;
+      if (Number.isFinite(z)) { sum += z; count++; }
+    }
+    if (count === 0) return null;
+    wLevels.push(sum / count);
+  }
+  return wLevels;
+}
+
+/**
+ * Adds `levels` (metres) and a vertical spacing to a WRF variable's grid; other grids pass
+ * through. `cache` (one per dataset) keeps each time step's w levels, so the variables of a
+ * sum and repeated reads of a step read PH and PHB once.
+ */
+export async function wrfLevels(ds: Dataset, grid: Grid, variable: string, time: number, cache?: WLevelCache): Promise<Grid> {
   const ph = ds.variables.find((v) => v.name === 'PH');
   const phb = ds.variables.find((v) => v.name === 'PHB');
   if (!ph || !phb || variable === 'PH' || variable === 'PHB') return grid;
@@ -21,18 +43,15 @@ export async function wrfLevels(ds: Dataset, grid: Grid, variable: string, time:
   const staggered = nz === ns;
   if (!staggered && nz !== ns - 1) return grid;
   const t = Math.min(time, ph.times - 1, phb.times - 1);
-  const [a, b] = [await ds.read('PH', t), await ds.read('PHB', t)];
-  const plane = sx * sy;
-  const wLevels: number[] = [];
-  for (let k = 0; k < ns; k++) {
-    let sum = 0, count = 0;
-    for (let i = k * plane; i < (k + 1) * plane; i++) {
-      const z = (a.data[i] + b.data[i]) / G;
-      if (Number.isFinite(z)) { sum += z; count++; }
-    }
-    if (count === 0) return grid;
-    wLevels.push(sum / count);
+  let pending = cache?.get(t);
+  if (!pending) {
+    pending = meanWLevels(ds, t, sx * sy, ns);
+    cache?.set(t, pending);
+    // A failed read is not kept: the next read tries again (and reports its own error).
+    pending.catch(() => cache?.delete(t));
   }
+  const wLevels = await pending;
+  if (!wLevels) return grid;
   const levels = staggered ? wLevels : wLevels.slice(0, -1).map((z, k) => 0.5 * (z + wLevels[k + 1]));
   // Heights must rise; otherwise the file's PH/PHB are not a usable vertical coordinate.
   for (let k = 1; k < levels.length; k++) if (!(levels[k] > levels[k - 1])) return grid;
