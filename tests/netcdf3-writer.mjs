@@ -1,5 +1,5 @@
 // A small NetCDF-3 writer (CDF-1, CDF-2, CDF-5) for tests that need multi-variable, multi-step
-// files: a copy of the one in tests/formats/netcdf3.test.mjs whose buffer grows, plus a WRF-like
+// files (also the NetCDF-3 reader tests' writer); its buffer grows; plus a WRF-like
 // file maker for the page tests (two cloud variables and a 2-D one, a few time steps).
 
 /** code, byte size, DataView setter. */

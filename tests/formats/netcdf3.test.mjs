@@ -1,4 +1,4 @@
-// NetCDF-3 reader tests. The files are written here, by hand, with DataView (a small
+// NetCDF-3 reader tests. The files are written by hand with DataView (tests/netcdf3-writer.mjs, a small
 // independent writer for CDF-1, CDF-2 and CDF-5), and the expected values come from the same
 // formulas that generated the data, not from the reader.
 import { test } from 'node:test';
@@ -8,100 +8,10 @@ import { fileURLToPath } from 'node:url';
 import { parseNetcdf3, listNetcdf3 } from '../../dist/formats/netcdf3.js';
 import { GridError, MAX_VOXELS } from '../../dist/formats/grid.js';
 import { openGrid } from '../../dist/formats/open.js';
+import { writeNc, cValues } from '../netcdf3-writer.mjs';
 
-// ---- a tiny NetCDF-3 writer ------------------------------------------------------------
-
-/** code, byte size, DataView setter. */
-const T = {
-  byte: [1, 1, 'setInt8'], char: [2, 1, 'setUint8'], short: [3, 2, 'setInt16'], int: [4, 4, 'setInt32'],
-  float: [5, 4, 'setFloat32'], double: [6, 8, 'setFloat64'], ubyte: [7, 1, 'setUint8'], ushort: [8, 2, 'setUint16'],
-  uint: [9, 4, 'setUint32'], int64: [10, 8, 'setBigInt64'], uint64: [11, 8, 'setBigUint64'],
-};
-const pad4 = (n) => Math.ceil(n / 4) * 4;
-
-class Out {
-  constructor() { this.buf = new Uint8Array(1 << 16); this.view = new DataView(this.buf.buffer); this.pos = 0; }
-  u8(v) { this.view.setUint8(this.pos, v); this.pos += 1; }
-  u32(v) { this.view.setUint32(this.pos, v >>> 0); this.pos += 4; }
-  u64(v) { this.view.setBigUint64(this.pos, BigInt(v)); this.pos += 8; }
-  value(type, v) {
-    const [, size, set] = T[type];
-    this.view[set](this.pos, size === 8 && type.endsWith('64') ? BigInt(v) : v);
-    this.pos += size;
-  }
-  pad() { while (this.pos % 4) this.u8(0); }
-  bytes() { return this.buf.slice(0, this.pos); }
-}
-
-/**
- * spec: { version, dims: [[name, length]] (0 = record), gatts, vars: [{ name, dims: [ids], type,
- * atts, data }] }, atts: [[name, type, values | string]]; record var data: all records, record-major.
- * Returns { bytes, headerLength }.
- */
-function writeNc(spec) {
-  const v5 = spec.version === 5;
-  const recDim = spec.dims.findIndex(([, n]) => n === 0);
-  const isRec = (v) => v.dims.length > 0 && v.dims[0] === recDim;
-  const slab = (v) => v.dims.slice(isRec(v) ? 1 : 0).reduce((n, d) => n * spec.dims[d][1], 1) * T[v.type][1];
-  const recVars = spec.vars.filter(isRec);
-  const numrecs = recVars.length ? recVars[0].data.length / (slab(recVars[0]) / T[recVars[0].type][1]) : 0;
-
-  function header(o, begins) {
-    const nonNeg = (n) => (v5 ? o.u64(n) : o.u32(n));
-    const offset = (n) => (spec.version === 1 ? o.u32(n) : o.u64(n));
-    const name = (s) => { const b = new TextEncoder().encode(s); nonNeg(b.length); for (const x of b) o.u8(x); o.pad(); };
-    const atts = (list) => {
-      if (!list || !list.length) { o.u32(0); nonNeg(0); return; }
-      o.u32(0x0c); nonNeg(list.length);
-      for (const [n, type, values] of list) {
-        name(n); o.u32(T[type][0]);
-        if (type === 'char') { const b = new TextEncoder().encode(values); nonNeg(b.length); for (const x of b) o.u8(x); }
-        else { nonNeg(values.length); for (const x of values) o.value(type, x); }
-        o.pad();
-      }
-    };
-    o.u8(0x43); o.u8(0x44); o.u8(0x46); o.u8(spec.version);
-    if (spec.streaming) { o.u32(0xffffffff); if (v5) o.u32(0xffffffff); } else nonNeg(numrecs);
-    if (spec.dims.length) { o.u32(0x0a); nonNeg(spec.dims.length); for (const [n, len] of spec.dims) { name(n); nonNeg(len); } }
-    else { o.u32(0); nonNeg(0); }
-    atts(spec.gatts);
-    if (spec.vars.length) {
-      o.u32(0x0b); nonNeg(spec.vars.length);
-      spec.vars.forEach((v, i) => {
-        name(v.name); nonNeg(v.dims.length); for (const d of v.dims) nonNeg(d);
-        atts(v.atts); o.u32(T[v.type][0]); nonNeg(pad4(slab(v))); offset(begins[i]);
-      });
-    } else { o.u32(0); nonNeg(0); }
-  }
-  // Pass 1: header size; then lay out fixed variables, then the interleaved records.
-  const probe = new Out();
-  header(probe, spec.vars.map(() => 0));
-  const headerLength = probe.pos;
-  const begins = [];
-  let at = headerLength;
-  for (const v of spec.vars) if (!isRec(v)) { begins[spec.vars.indexOf(v)] = at; at += pad4(slab(v)); }
-  const recStart = at;
-  const recsize = recVars.length === 1 ? slab(recVars[0]) : recVars.reduce((n, v) => n + pad4(slab(v)), 0);
-  let r = recStart;
-  for (const v of recVars) { begins[spec.vars.indexOf(v)] = r; r += pad4(slab(v)); }
-  const o = new Out();
-  header(o, begins);
-  assert.equal(o.pos, headerLength);
-  spec.vars.forEach((v, i) => {
-    const per = slab(v) / T[v.type][1];
-    if (!isRec(v)) {
-      o.pos = begins[i];
-      for (const x of v.data) o.value(v.type, x);
-    } else {
-      for (let t = 0; t < numrecs; t++) {
-        o.pos = begins[i] + t * recsize;
-        for (let k = 0; k < per; k++) o.value(v.type, v.data[t * per + k]);
-      }
-    }
-  });
-  o.pos = recVars.length ? recStart + numrecs * recsize : at;
-  return { bytes: o.bytes(), headerLength };
-}
+// The writer (CDF-1, CDF-2, CDF-5, written with DataView independently of the reader) is
+// tests/netcdf3-writer.mjs, shared with the page tests.
 
 // ---- the test file: a WRF-like QCLOUD [Time][bottom_top][south_north][west_east] 2x3x4x5 ----
 
@@ -113,15 +23,7 @@ const tempK = (t, k, j, i) => 280 + t + k * 0.5 + j * 0.01 + i * 0.001;
 /** Packed short soil values; -1 is the fill. */
 const soilRaw = (k, j, i) => (k === 1 && j === 0 && i === 0 ? -1 : k * 20 + j * 5 + i);
 
-function cVals(f, ...shape) {
-  const out = [];
-  const rec = (prefix, d) => {
-    if (d === shape.length) { out.push(f(...prefix)); return; }
-    for (let n = 0; n < shape[d]; n++) rec([...prefix, n], d + 1);
-  };
-  rec([], 0);
-  return out;
-}
+const cVals = cValues;
 
 function spec(version, { withQcloud = true, soilType = 'short', extra = [] } = {}) {
   const vars = [
