@@ -8,14 +8,11 @@ import { spawn } from 'node:child_process';
 import { createServer } from 'node:http';
 import { mkdirSync, writeFileSync, existsSync, symlinkSync } from 'node:fs';
 import { dirname, join } from 'node:path';
-import { gzipSync, deflateSync } from 'node:zlib';
 import { root, spawnCli, tempDir } from '../helpers.mjs';
 import { badZarrKey, listZarrDir, zarrDirStore } from '../../dist/cli/zarr-dir.js';
+import { consolidateV2, json, zarrWriter } from '../zarr-writer.mjs';
 
-const enc = new TextEncoder();
-const json = (o) => enc.encode(JSON.stringify(o));
 const lastJson = (stdout) => JSON.parse(stdout.trim().split('\n').at(-1));
-const product = (a) => a.reduce((x, y) => x * y, 1);
 
 const valueAt = (seed, idx) => {
   let h = seed;
@@ -23,34 +20,7 @@ const valueAt = (seed, idx) => {
   return (h % 97) / 64;
 };
 
-function* indices(shape) {
-  for (let flat = 0; flat < product(shape); flat++) {
-    const idx = new Array(shape.length);
-    let r = flat;
-    for (let d = shape.length - 1; d >= 0; d--) {
-      idx[d] = r % shape[d];
-      r = Math.floor(r / shape[d]);
-    }
-    yield idx;
-  }
-}
-
-function chunkBytes(seed, shape, chunks, ci) {
-  const b = new Uint8Array(product(chunks) * 4);
-  const v = new DataView(b.buffer);
-  let k = 0;
-  for (const li of indices(chunks)) {
-    const idx = li.map((w, d) => ci[d] * chunks[d] + w);
-    v.setFloat32(4 * k++, idx.every((x, d) => x < shape[d]) ? valueAt(seed, idx) : 0, true);
-  }
-  return b;
-}
-
-/** Values of one time step, as float32. */
-function values(seed, shape, time = 0) {
-  const spatial = shape.length === 4 ? shape.slice(1) : shape;
-  return [...indices(spatial)].map((idx) => Math.fround(valueAt(seed, shape.length === 4 ? [time, ...idx] : idx)));
-}
+const { values, addV2, addV3 } = zarrWriter(valueAt);
 
 function minMax(v) {
   return { min: Math.min(...v), max: Math.max(...v) };
@@ -64,35 +34,6 @@ function write(dir, files) {
   return dir;
 }
 
-function addV2(files, path, seed, shape, chunks, { compressor = 'zlib', attrs } = {}) {
-  const p = path ? `${path}/` : '';
-  files.set(`${p}.zarray`, json({
-    zarr_format: 2, shape, chunks, dtype: '<f4', compressor: { id: compressor, level: 1 }, fill_value: 0, order: 'C',
-    filters: null, dimension_separator: '.',
-  }));
-  if (attrs) files.set(`${p}.zattrs`, json(attrs));
-  const z = compressor === 'gzip' ? gzipSync : deflateSync;
-  for (const ci of indices(shape.map((s, d) => Math.ceil(s / chunks[d])))) {
-    files.set(`${p}${ci.join('.')}`, z(chunkBytes(seed, shape, chunks, ci)));
-  }
-}
-
-function addV3(files, path, seed, shape, chunks, { attrs = {}, dims } = {}) {
-  const p = path ? `${path}/` : '';
-  const meta = {
-    zarr_format: 3, node_type: 'array', shape, data_type: 'float32',
-    chunk_grid: { name: 'regular', configuration: { chunk_shape: chunks } },
-    chunk_key_encoding: { name: 'default' }, fill_value: 0,
-    codecs: [{ name: 'bytes', configuration: { endian: 'little' } }, { name: 'gzip', configuration: { level: 1 } }],
-    attributes: attrs,
-  };
-  if (dims) meta.dimension_names = dims;
-  files.set(`${p}zarr.json`, json(meta));
-  for (const ci of indices(shape.map((s, d) => Math.ceil(s / chunks[d])))) {
-    files.set(`${p}c/${ci.join('/')}`, gzipSync(chunkBytes(seed, shape, chunks, ci)));
-  }
-}
-
 const QC = [6, 7, 8], QR = [3, 6, 7, 8];
 
 /** v2 group: qc (3-D, units kg kg-1), qr (4-D, 3 times), an x coordinate; consolidated. */
@@ -101,10 +42,7 @@ function v2Store() {
   addV2(files, 'qc', 1, QC, [3, 4, 5], { attrs: { units: 'kg kg-1', _ARRAY_DIMENSIONS: ['z', 'y', 'x'] } });
   addV2(files, 'qr', 2, QR, [2, 3, 4, 8], { compressor: 'gzip', attrs: { units: 'kg kg-1', _ARRAY_DIMENSIONS: ['time', 'z', 'y', 'x'] } });
   addV2(files, 'x', 3, [8], [8], { attrs: { _ARRAY_DIMENSIONS: ['x'] } });
-  const metadata = {};
-  for (const [k, v] of files) if (/(^|\/)\.z(array|attrs|group)$/.test(k)) metadata[k] = JSON.parse(new TextDecoder().decode(v));
-  files.set('.zmetadata', json({ zarr_consolidated_format: 1, metadata }));
-  return files;
+  return consolidateV2(files);
 }
 
 /** v3 group without consolidated metadata (found by listing the directory). */

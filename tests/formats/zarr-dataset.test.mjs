@@ -4,7 +4,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createServer } from 'node:http';
-import { gzipSync, deflateSync } from 'node:zlib';
 import { readZarr, zarrStoreFromFiles } from '../../dist/formats/zarr.js';
 import {
   openZarrDataset, zarrDatasetFromFiles, zarrHttpStore, looksLikeZarr, rootArrayName,
@@ -12,9 +11,10 @@ import {
 import { readSelection } from '../../dist/formats/dataset.js';
 import { GridError } from '../../dist/formats/grid.js';
 import { fuzzCases, mutationFuzz, truncationLoop } from './fuzz-harness.mjs';
+import { consolidateV2, json, zarrWriter } from '../zarr-writer.mjs';
 
 const enc = new TextEncoder();
-const json = (o) => enc.encode(JSON.stringify(o));
+
 
 /** The formula: value of array `seed` at index idx (slowest first), exact in float32. */
 function valueAt(seed, idx) {
@@ -23,74 +23,7 @@ function valueAt(seed, idx) {
   return (h % 97) / 8;
 }
 
-const product = (a) => a.reduce((x, y) => x * y, 1);
-
-function* indices(shape) {
-  for (let flat = 0; flat < product(shape); flat++) {
-    const idx = new Array(shape.length);
-    let r = flat;
-    for (let d = shape.length - 1; d >= 0; d--) {
-      idx[d] = r % shape[d];
-      r = Math.floor(r / shape[d]);
-    }
-    yield idx;
-  }
-}
-
-/** float32 little-endian bytes of chunk ci (C order, full chunk, fill 0 outside). */
-function chunkBytes(seed, shape, chunks, ci) {
-  const b = new Uint8Array(product(chunks) * 4);
-  const v = new DataView(b.buffer);
-  let k = 0;
-  for (const li of indices(chunks)) {
-    const idx = li.map((w, d) => ci[d] * chunks[d] + w);
-    v.setFloat32(4 * k++, idx.every((x, d) => x < shape[d]) ? valueAt(seed, idx) : 0, true);
-  }
-  return b;
-}
-
-/** Expected grid (x fastest) of one time step. */
-function expected(seed, shape, time = 0) {
-  const spatial = shape.length === 4 ? shape.slice(1) : shape;
-  return [...indices(spatial)].map((idx) => Math.fround(valueAt(seed, shape.length === 4 ? [time, ...idx] : idx)));
-}
-
-const compress = { none: (b) => b, zlib: (b) => deflateSync(b), gzip: (b) => gzipSync(b) };
-
-/** Adds a v2 array at `path` ("" = root) to `files`. */
-function addV2(files, path, seed, shape, chunks, { compressor = 'zlib', attrs, dims } = {}) {
-  const p = path ? `${path}/` : '';
-  files.set(`${p}.zarray`, json({
-    zarr_format: 2, shape, chunks, dtype: '<f4', compressor: compressor === 'none' ? null : { id: compressor, level: 1 },
-    fill_value: 0, order: 'C', filters: null,
-  }));
-  const a = { ...(attrs ?? {}) };
-  if (dims) a._ARRAY_DIMENSIONS = dims;
-  if (attrs || dims) files.set(`${p}.zattrs`, json(a));
-  for (const ci of indices(shape.map((s, d) => Math.ceil(s / chunks[d])))) {
-    files.set(`${p}${ci.join('.')}`, compress[compressor](chunkBytes(seed, shape, chunks, ci)));
-  }
-  return files;
-}
-
-/** Adds a v3 array at `path` to `files`. */
-function addV3(files, path, seed, shape, chunks, { compressor = 'gzip', attrs = {}, dims } = {}) {
-  const p = path ? `${path}/` : '';
-  const codecs = [{ name: 'bytes', configuration: { endian: 'little' } }];
-  if (compressor !== 'none') codecs.push({ name: compressor, configuration: { level: 1 } });
-  const meta = {
-    zarr_format: 3, node_type: 'array', shape, data_type: 'float32',
-    chunk_grid: { name: 'regular', configuration: { chunk_shape: chunks } },
-    chunk_key_encoding: { name: 'default', configuration: { separator: '/' } },
-    fill_value: 0, codecs, attributes: attrs,
-  };
-  if (dims) meta.dimension_names = dims;
-  files.set(`${p}zarr.json`, json(meta));
-  for (const ci of indices(shape.map((s, d) => Math.ceil(s / chunks[d])))) {
-    files.set(`${p}${['c', ...ci].join('/')}`, compress[compressor](chunkBytes(seed, shape, chunks, ci)));
-  }
-  return files;
-}
+const { values: expected, addV2, addV3 } = zarrWriter(valueAt);
 
 /** A v2 group: qc (3-D), qr (4-D, 3 times), sub/density, an x coordinate and an int64 time. */
 function v2Group({ consolidated = true } = {}) {
@@ -101,11 +34,7 @@ function v2Group({ consolidated = true } = {}) {
   addV2(files, 'x', 4, [6], [6], { dims: ['x'] });
   files.set('time/.zarray', json({ zarr_format: 2, shape: [3], chunks: [3], dtype: '<i8', compressor: null, fill_value: 0, order: 'C', filters: null }));
   files.set('time/.zattrs', json({ _ARRAY_DIMENSIONS: ['time'] }));
-  if (consolidated) {
-    const metadata = {};
-    for (const [k, v] of files) if (/(^|\/)\.z(array|attrs|group)$/.test(k)) metadata[k] = JSON.parse(new TextDecoder().decode(v));
-    files.set('.zmetadata', json({ zarr_consolidated_format: 1, metadata }));
-  }
+  if (consolidated) consolidateV2(files);
   return files;
 }
 
