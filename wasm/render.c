@@ -137,6 +137,23 @@ static inline double trilinear(const float *v, const uint32_t c[8], double fx, d
     return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
 }
 
+/* The eight voxels around world point x for trilinear reads (clamped to the grid) and the
+ * fractions between them; both renderers sample through this. */
+static inline void corners(const volume *vol, vec3 x, uint32_t c[8], double *fx, double *fy, double *fz) {
+    const double u = (x.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
+    const double v = (x.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
+    const double w = (x.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
+    int32_t i0, i1, j0, j1, k0, k1;
+    texel(u, vol->nx, &i0, &i1, fx);
+    texel(v, vol->ny, &j0, &j1, fy);
+    texel(w, vol->nz, &k0, &k1, fz);
+    const uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
+    const uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
+    const uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
+    c[0] = x0 + y0 + z0; c[1] = x1 + y0 + z0; c[2] = x0 + y1 + z0; c[3] = x1 + y1 + z0;
+    c[4] = x0 + y0 + z1; c[5] = x1 + y0 + z1; c[6] = x0 + y1 + z1; c[7] = x1 + y1 + z1;
+}
+
 static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
     double A = 0.0, C = 0.0; /* C: sum of (1 - A) alpha l; times colour at the end */
     double t0, t1;
@@ -150,19 +167,10 @@ static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
             if (t < t0) continue; /* ceil() rounded down: at most one step */
             if (t > t1) break;
             count++;
-            double u = (cam->eye.x + t * d.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
-            double v = (cam->eye.y + t * d.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
-            double w = (cam->eye.z + t * d.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
-            int32_t i0, i1, j0, j1, k0, k1;
+            const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
+            uint32_t c[8];
             double fx, fy, fz;
-            texel(u, vol->nx, &i0, &i1, &fx);
-            texel(v, vol->ny, &j0, &j1, &fy);
-            texel(w, vol->nz, &k0, &k1, &fz);
-            uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
-            uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
-            uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
-            const uint32_t c[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
-                                   x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
+            corners(vol, x, c, &fx, &fy, &fz);
             double rho = trilinear(vol->rho, c, fx, fy, fz);
             if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
             double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, exponent);
@@ -380,20 +388,10 @@ static void march_physical(const volume *vol, const camera *cam, const medium_t 
             if (t < t0) continue; /* ceil() rounded down: at most one step */
             if (t > t1) break;
             count++;
-            vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
-            double u = (x.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
-            double v = (x.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
-            double w = (x.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
-            int32_t i0, i1, j0, j1, k0, k1;
+            const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
+            uint32_t c[8];
             double fx, fy, fz;
-            texel(u, vol->nx, &i0, &i1, &fx);
-            texel(v, vol->ny, &j0, &j1, &fy);
-            texel(w, vol->nz, &k0, &k1, &fz);
-            uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
-            uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
-            uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
-            const uint32_t c[8] = {x0 + y0 + z0, x1 + y0 + z0, x0 + y1 + z0, x1 + y1 + z0,
-                                   x0 + y0 + z1, x1 + y0 + z1, x0 + y1 + z1, x1 + y1 + z1};
+            corners(vol, x, c, &fx, &fy, &fz);
             double rho = trilinear(vol->rho, c, fx, fy, fz);
             if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
             double keep = exp(-md->sigma_t * rho * ds); /* 1 - alpha */
