@@ -34,8 +34,12 @@ function newestMtime(files) {
 async function buildWasm() {
   const { runClang } = await import('@yowasp/clang');
   const files = {};
+  // The in-memory file tree clang sees: a source in a subfolder (les/les.c) is a nested object.
   for (const f of [...CORE_SOURCES, ...WASM_ONLY, ...CORE_HEADERS]) {
-    files[f] = readFileSync(join(root, 'wasm', f), 'utf8');
+    const parts = f.split('/');
+    let dir = files;
+    for (const p of parts.slice(0, -1)) dir = dir[p] ??= {};
+    dir[parts.at(-1)] = readFileSync(join(root, 'wasm', f), 'utf8');
   }
   const args = ['clang', '--target=wasm32-wasip1', ...C_FLAGS, '-msimd128', '-nostartfiles',
     '-Wl,--no-entry', '-Wl,--strip-debug', ...CORE_SOURCES, ...WASM_ONLY, '-lm', '-o', 'cloudview.wasm'];

@@ -35,3 +35,8 @@ CORE_HEADERS.push('zstd.h', 'zstd_internal.h');
 // ---- DEFLATE / zlib decoder (wasm/inflate.c) ----
 CORE_SOURCES.push('inflate.c');
 CORE_HEADERS.push('inflate.h');
+
+// ---- large-eddy simulation (wasm/les/: one file per physics term; public API les/les.h) ----
+CORE_SOURCES.push('les/les.c', 'les/les_math.c', 'les/fft.c', 'les/thermo.c', 'les/advection.c', 'les/diffusion.c',
+  'les/pressure.c', 'les/forcing.c', 'les/cases.c', 'les/stats.c');
+CORE_HEADERS.push('les/les.h', 'les/les_internal.h');

@@ -1,4 +1,4 @@
-// cloudview command line: info | shade | render | bench. Exits 0 on success, 1 on bad input
+// cloudview command line: info | shade | render | bench | simulate. Exits 0 on success, 1 on bad input
 // or a failure (with a message naming the problem), 2 on a usage error.
 import { UsageError } from './args.js';
 import { consoleOutput, type Output } from './output.js';
@@ -6,6 +6,7 @@ import { info } from './commands/info.js';
 import { shade } from './commands/shade.js';
 import { bench } from './commands/bench.js';
 import { render } from './commands/render.js';
+import { simulate } from './commands/simulate.js';
 
 export const USAGE = `usage:
   cloudview info FILE [--json] [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
@@ -28,6 +29,9 @@ export const USAGE = `usage:
   cloudview bench [--quick] [--suite all|orders|models] [--sizes 32,64,128,256] [--repeats N] [--out DIR]
                   [--no-native] [--no-real]
   cloudview bench --suite pathtrace [--quick]   (every model against the path tracer on the real clouds; minutes)
+  cloudview simulate [--case thermal|bomex|bubble|dry (thermal)] [--size NX,NY,NZ (case's)] (--steps N | --hours H)
+                  [--every K | --every-s SECONDS (600 bomex, 60 thermal)] [--seed S (1)] -o PREFIX [--json]
+                  (the core's LES: ql in kg/kg as PREFIX-NNNN.nrrd, statistics in PREFIX.json)
 
   every command that reads a file: [--var NAME | --var A+B+C (summed)] [--time T (0-based)]
   shade, render: [--vertical-exaggeration F (1, stretches z)] [--cubic (ignore the file's spacing)]
@@ -41,7 +45,7 @@ from the south-west.
 Voxels keep the file's spacing (true proportions); uneven vertical levels are resampled to even ones.`;
 
 type Command = (argv: readonly string[], out: Output) => Promise<number>;
-const COMMANDS: Record<string, Command> = { info, shade, render, bench };
+const COMMANDS: Record<string, Command> = { info, shade, render, bench, simulate };
 
 export async function main(argv: readonly string[], out: Output = consoleOutput): Promise<number> {
   const [name, ...rest] = argv;
