@@ -1,0 +1,38 @@
+/* Native side of the LES benchmark and of the wasm-vs-native determinism test:
+ *   les_native CASE NX NY NZ SEED STEPS
+ * CASE is 0 bomex, 1 thermal, 2 bubble, 3 dry (wasm/les/les.h). Runs STEPS steps and prints one
+ * JSON object: {"hash": "<hex>", "ms_per_step": M, "time_s": T, "steps": N}. */
+#define _POSIX_C_SOURCE 199309L
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "les/les.h"
+
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 7) {
+        fprintf(stderr, "usage: les_native CASE NX NY NZ SEED STEPS\n");
+        return 2;
+    }
+    const int c = atoi(argv[1]), nx = atoi(argv[2]), ny = atoi(argv[3]), nz = atoi(argv[4]), steps = atoi(argv[6]);
+    const uint32_t seed = (uint32_t)strtoul(argv[5], NULL, 10);
+    const size_t bytes = cv_les_state_bytes(nx, ny, nz);
+    void *m = bytes ? malloc(bytes) : NULL;
+    int rc = m ? cv_les_init(m, bytes, c, nx, ny, nz, seed) : CV_LES_ERR_SIZE;
+    if (rc) { fprintf(stderr, "les_native: %s\n", cv_les_error_name(rc)); return 1; }
+    const double t0 = now_ms();
+    for (int n = 0; n < steps; n++) {
+        rc = cv_les_step(m, 1e9);
+        if (rc) { fprintf(stderr, "les_native: step %d: %s\n", n + 1, cv_les_error_name(rc)); return 1; }
+    }
+    const double ms = (now_ms() - t0) / (steps > 0 ? steps : 1);
+    printf("{\"hash\": \"%016" PRIx64 "\", \"ms_per_step\": %.4f, \"time_s\": %.17g, \"steps\": %d}\n", cv_les_hash(m), ms, cv_les_time(m), steps);
+    free(m);
+    return 0;
+}
