@@ -1,7 +1,7 @@
 /* Native side of the LES benchmark and of the wasm-vs-native determinism test:
  *   les_native CASE NX NY NZ SEED STEPS
  * CASE is 0 bomex, 1 thermal, 2 bubble, 3 dry (wasm/les/les.h). Runs STEPS steps and prints one
- * JSON object: {"hash": "<hex>", "ms_per_step": M, "time_s": T, "steps": N}. */
+ * JSON object: {"hash": "<hex>", "ms": [per step], "time_s": T, "steps": N}. */
 #define _POSIX_C_SOURCE 199309L
 #include <inttypes.h>
 #include <stdio.h>
@@ -26,13 +26,17 @@ int main(int argc, char **argv) {
     void *m = bytes ? malloc(bytes) : NULL;
     int rc = m ? cv_les_init(m, bytes, c, nx, ny, nz, seed) : CV_LES_ERR_SIZE;
     if (rc) { fprintf(stderr, "les_native: %s\n", cv_les_error_name(rc)); return 1; }
-    const double t0 = now_ms();
+    double *ms = malloc(sizeof(double) * (size_t)(steps > 0 ? steps : 1));
     for (int n = 0; n < steps; n++) {
+        const double t0 = now_ms();
         rc = cv_les_step(m, 1e9);
+        ms[n] = now_ms() - t0;
         if (rc) { fprintf(stderr, "les_native: step %d: %s\n", n + 1, cv_les_error_name(rc)); return 1; }
     }
-    const double ms = (now_ms() - t0) / (steps > 0 ? steps : 1);
-    printf("{\"hash\": \"%016" PRIx64 "\", \"ms_per_step\": %.4f, \"time_s\": %.17g, \"steps\": %d}\n", cv_les_hash(m), ms, cv_les_time(m), steps);
+    printf("{\"hash\": \"%016" PRIx64 "\", \"time_s\": %.17g, \"steps\": %d, \"ms\": [", cv_les_hash(m), cv_les_time(m), steps);
+    for (int n = 0; n < steps; n++) printf("%s%.4f", n ? ", " : "", ms[n]);
+    printf("]}\n");
+    free(ms);
     free(m);
     return 0;
 }
