@@ -70,6 +70,7 @@ async function buildTs() {
     entryPoints: {
       app: join(root, 'src', 'app', 'main.ts'),
       worker: join(root, 'src', 'view', 'worker.ts'),
+      'sim-worker': join(root, 'src', 'sim', 'sim-worker.ts'),
       'cloud-view': join(root, 'src', 'embed', 'element.ts'),
     },
     outdir: pub, bundle: true, format: 'esm', platform: 'browser', target: 'es2022',

@@ -5,6 +5,9 @@ import { formatFragment, parseFragment } from '../view/state.js';
 import { autoTransfer } from '../view/auto-transfer.js';
 import { Panel } from './ui/panel.js';
 import { formatHud } from './ui/hud.js';
+import { PageSimulation, formatSimHud } from './simulate.js';
+import { SimPanel, SIM_DEFAULT_SPEED } from './ui/sim-panel.js';
+import { isSimSrc, parseSimSrc } from '../sim/sim-src.js';
 import { el } from './ui/dom.js';
 import { TimeBar } from './ui/time-bar.js';
 import { checkFolderLimits, folderName, walkEntries, type EntryLike } from '../view/folder.js';
@@ -63,7 +66,9 @@ view.addEventListener('shade', (e) => {
   if (d.replaced && !toldReplaced) notice(`${d.replaced} NaN/Inf values were replaced by 0 or 1`);
   if (d.replaced) toldReplaced = true;
 });
-view.addEventListener('frame', () => { hud.textContent = formatHud(view.stats); });
+const simulation = new PageSimulation(view, (st) => { simPanel.update(st); hud.textContent = hudText(); });
+const hudText = () => formatHud(view.stats) + (simulation.status ? '\n' + formatSimHud(simulation.status) : '');
+view.addEventListener('frame', () => { hud.textContent = hudText(); });
 // The link named a variable or a step the file does not have: the default, and a notice.
 view.addEventListener('notice', (e) => notice(`Link: ${(e as CustomEvent<{ message: string }>).detail.message}`));
 
@@ -88,10 +93,11 @@ window.addEventListener('hashchange', () => {
 });
 
 const panel = new Panel($('panel'), view, {
-  samples: [{ id: 'procedural', title: 'Procedural cumulus (64^3)' }, { id: 'wdas', title: 'Disney cloud (126x86x154)' }],
+  samples: [{ id: 'procedural', title: 'Procedural cumulus (64^3)' }, { id: 'wdas', title: 'Disney cloud (126x86x154)' },
+    { id: 'simulate', title: 'Simulate: LES (thermal cumulus, BOMEX)' }],
   openFiles: (files) => openFiles(files),
   openFolder: (files) => openFolder(files),
-  openSample: (id) => open(`sample:${id}`),
+  openSample: (id) => (id === 'simulate' ? startSimulation('sim:thermal') : open(`sample:${id}`)),
   copyLink: () => {
     const url = location.href.split('#')[0] + '#' + formatFragment(view.state);
     navigator.clipboard?.writeText(url).catch(() => undefined);
@@ -101,8 +107,24 @@ const panel = new Panel($('panel'), view, {
   },
 });
 
+const simPanel = new SimPanel(simulation);
+$('panel').prepend(simPanel.element);
+
+/** Starts the simulation a sim:CASE link names (paused on its first field; then running). */
+function startSimulation(src: string): void {
+  try {
+    const setup = parseSimSrc(src);
+    simulation.reset(setup.caseName === 'thermal' ? { ...setup, sources: [{ x: 800, y: 800, radius: 200, heatFlux: 0.4, moistureFlux: 2e-4 }] } : setup);
+    simulation.start(SIM_DEFAULT_SPEED);
+  } catch (e) {
+    showError((e as Error).message);
+  }
+}
+
 async function open(src: LoadInput, keepTransfer = false, select: LoadSelection = {}): Promise<void> {
   banner.hidden = true;
+  if (isSimSrc(typeof src === 'string' ? src : null)) return startSimulation(src as string);
+  if (simulation.active) { simulation.stop(); simPanel.update(null); }
   try {
     await view.load(src, setProgress, keepTransfer, select);
     localFile = typeof src === 'string' ? null : Array.isArray(src) ? src[0].name : 'folder' in src ? src.folder : src.name;

@@ -416,6 +416,8 @@ async function inflate(src: Uint8Array, skip: number, need: number, name: string
 export interface WriteNrrdOptions {
   /** A one-line description stored in the "content" field. */
   content?: string;
+  /** key:=value lines (the readers put them in meta: variable and units name the quantity). */
+  keyValues?: Record<string, string>;
 }
 
 /** Writes float32 values as an attached-header NRRD: little endian, raw encoding. */
@@ -436,7 +438,12 @@ export function writeNrrd(grid: { dims: readonly [number, number, number] | numb
     }
     lines.push(`spacings: ${grid.spacing.map((s) => String(s)).join(' ')}`);
   }
-  lines.push('endian: little', 'encoding: raw', '', '');
+  lines.push('endian: little', 'encoding: raw');
+  for (const [k, v] of Object.entries(options.keyValues ?? {})) {
+    if (!/^[A-Za-z0-9_.-]+$/.test(k)) throw new GridError('writeNrrd', 'keyValues', 'bad key', 'letters, digits, _ . -', k);
+    lines.push(`${k}:=${v.replace(/[\r\n]+/g, ' ')}`);
+  }
+  lines.push('', '');
   const head = new TextEncoder().encode(lines.join('\n'));
   const out = new Uint8Array(head.length + count * 4);
   out.set(head);

@@ -34,6 +34,9 @@ export const SIM_DEFAULT_SIZE: Record<SimCase, [number, number, number]> = {
 export const SIM_DEFAULT_CASE: SimCase = 'thermal';
 export const SIM_DEFAULT_SEED = 1;
 export const SIM_MAX_SOURCES = 16;
+/** What a ql field is, for the readers' optics (NRRD key:=value lines become the grid's meta:
+ * src/optics/quantity.ts reads variable and units, src/optics/optics.ts spacingUnits). */
+export const SIM_FIELD_META: Record<string, string> = { variable: 'ql', units: 'kg/kg', spacingUnits: 'm' };
 
 /** A surface patch of the thermal case: centre (m), radius (m), w'thl' (K m/s), w'qt' (m/s). */
 export interface SimSource { x: number; y: number; radius: number; heatFlux: number; moistureFlux: number }

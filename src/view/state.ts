@@ -1,6 +1,7 @@
 // The whole view lives in the URL fragment as readable key=value pairs joined by '&', e.g.
 // #src=samples/wdas_cloud.nrrd&light=40,30,10&camera=0,-4,2. Nothing read from a URL is
 // trusted: every value is validated, and a bad one falls back to its default with a notice.
+import { isSimSrc, parseSimSrc } from '../sim/sim-src.js';
 import type { Light, Order } from '../core/cloudview.js';
 import { ORDERS } from '../core/cloudview.js';
 import { DEFAULT_TF, formatTransfer, parseTransfer, type TransferFunction } from './transfer.js';
@@ -139,10 +140,12 @@ function number(s: string, lo: number, hi: number, name: string): number {
   return v;
 }
 
-/** Only relative paths, sample:ID and http(s) URLs; never javascript:, data:, blob: etc. */
+/** Only relative paths, sample:ID, sim:CASE (src/sim/sim-src.ts) and http(s) URLs; never
+ * javascript:, data:, blob: etc. */
 export function validateSrc(s: string): string {
   if (s.length > MAX_SRC) throw new Error('src: too long');
   if (/^sample:[a-z0-9_-]{1,40}$/.test(s)) return s;
+  if (isSimSrc(s)) { parseSimSrc(s); return s; }
   const scheme = /^([a-zA-Z][a-zA-Z0-9+.-]*):/.exec(s);
   if (scheme && !/^https?$/i.test(scheme[1])) throw new Error(`src: only http(s) URLs, relative paths or sample:ID, found "${scheme[1]}:"`);
   if (/[\u0000-\u001f]/.test(s)) throw new Error('src: control characters');

@@ -56,7 +56,7 @@ static void test_fft(void) {
                 for (size_t b = 0; b < B; b++) {
                     double re = 0.0, im = 0.0;
                     for (int32_t j = 0; j < n; j++) {
-                        const double a = sign * 2.0 * M_PI * (double)((int64_t)j * k % n) / n;
+                        const double a = sign * 6.283185307179586 * (double)((int64_t)j * k % n) / n;
                         const double xr = x[2 * (j * B + b)], xi = x[2 * (j * B + b) + 1];
                         re += xr * cos(a) - xi * sin(a);
                         im += xr * sin(a) + xi * cos(a);

@@ -8,7 +8,7 @@ import { dirname } from 'node:path';
 import { writeNrrd } from '../../formats/nrrd.js';
 import { instantiateCore } from '../../core/wasm.js';
 import { coreWasmBytes } from '../../core/wasm-bytes.js';
-import { SIM_CASES, SIM_DEFAULT_CASE, SIM_DEFAULT_SEED, SIM_DEFAULT_SIZE, Simulation, type LesExports, type SimStats } from '../../sim/simulation.js';
+import { SIM_CASES, SIM_DEFAULT_CASE, SIM_DEFAULT_SEED, SIM_DEFAULT_SIZE, SIM_FIELD_META, Simulation, type LesExports, type SimStats } from '../../sim/simulation.js';
 import { flagString, oneOf, parseArgs, UsageError } from '../args.js';
 import type { Output } from '../output.js';
 
@@ -66,7 +66,7 @@ export async function simulate(argv: readonly string[], out: Output): Promise<nu
     const index = records.length;
     const file = `${prefix}-${String(index).padStart(4, '0')}.nrrd`;
     await writeFile(file, writeNrrd({ dims: sim.dims, data: sim.ql(), spacing: sim.spacing },
-      { content: `cloudview simulate ${caseName} ql kg/kg t=${sim.time.toFixed(1)}s step=${sim.steps}` }));
+      { content: `cloudview simulate ${caseName} t=${sim.time.toFixed(1)}s step=${sim.steps}`, keyValues: SIM_FIELD_META }));
     const rec = sim.stats();
     records.push(rec);
     if (json) out.line(JSON.stringify({ file, ...rec, profiles: undefined }));

@@ -1,0 +1,60 @@
+// The Simulate section of the panel: case, start/pause, step, reset, speed, and for the
+// thermal case the surface source (where on the ground, how large, how warm and moist).
+import { el, labelled, select } from './dom.js';
+import type { PageSimulation, SimStatus } from '../simulate.js';
+import { SIM_DEFAULT_SEED, SIM_DEFAULT_SIZE, type SimCase } from '../../sim/simulation.js';
+
+const SPEEDS: readonly (readonly [string, string])[] = [['10', '10 steps/s'], ['0', 'as fast as it goes'], ['2', '2 steps/s']];
+/** The speed a simulation starts at: a thermal's cumulus forms in about 15 s of wall time. */
+export const SIM_DEFAULT_SPEED = 10;
+
+export class SimPanel {
+  readonly element: HTMLElement;
+  private caseSel = select([['thermal', 'thermal: one cumulus (32x32x48)'], ['bomex', 'BOMEX shallow cumulus (64x64x75)']], 'thermal');
+  private runBtn = el('button', { type: 'button', text: 'Start' });
+  private stepBtn = el('button', { type: 'button', text: 'Step' });
+  private resetBtn = el('button', { type: 'button', text: 'Reset' });
+  private speed = select(SPEEDS, String(SIM_DEFAULT_SPEED));
+  private srcX = el('input', { type: 'number', min: 0, max: 1600, step: 50, value: 800 });
+  private srcY = el('input', { type: 'number', min: 0, max: 1600, step: 50, value: 800 });
+  private srcR = el('input', { type: 'number', min: 50, max: 800, step: 25, value: 200 });
+  private srcHeat = el('input', { type: 'number', min: 0, max: 2, step: 0.05, value: 0.4 });
+  private sourceBox: HTMLElement;
+
+  constructor(private readonly sim: PageSimulation) {
+    const apply = el('button', { type: 'button', text: 'Apply source' });
+    this.sourceBox = el('div', {}, el('p', { class: 'hint', text: 'Surface source of the thermal case (metres on the 1.6 km ground; heat flux in K m/s, moisture with it).' }),
+      labelled('x (m)', this.srcX), labelled('y (m)', this.srcY), labelled('radius (m)', this.srcR), labelled('heat flux', this.srcHeat), apply);
+    this.element = el('details', { class: 'section', open: true }, el('summary', { text: 'Simulate (LES)' }),
+      labelled('case', this.caseSel), el('div', { class: 'buttons' }, this.runBtn, this.stepBtn, this.resetBtn), labelled('speed', this.speed),
+      this.sourceBox,
+      el('p', { class: 'hint', text: 'An anelastic large-eddy simulation in the wasm core, in its own worker; each new cloud-water field is shaded and drawn while camera moves stay with the renderer.' }));
+    this.element.hidden = true;
+    this.runBtn.onclick = () => (this.sim.status?.running ? this.sim.pause() : this.sim.start(Number(this.speed.value)));
+    this.stepBtn.onclick = () => this.sim.step();
+    this.resetBtn.onclick = () => this.reset();
+    this.caseSel.onchange = () => this.reset();
+    this.speed.onchange = () => { if (this.sim.status?.running) this.sim.start(Number(this.speed.value)); };
+    apply.onclick = () => this.sim.setSources([this.source()]);
+  }
+
+  private source() {
+    const num = (i: HTMLInputElement, lo: number, hi: number) => Math.min(hi, Math.max(lo, Number(i.value) || 0));
+    const heat = num(this.srcHeat, 0, 2);
+    return { x: num(this.srcX, 0, 1600), y: num(this.srcY, 0, 1600), radius: num(this.srcR, 50, 800), heatFlux: heat, moistureFlux: Math.min(2e-3, heat * 5e-4) };
+  }
+
+  private reset(): void {
+    const caseName = this.caseSel.value as SimCase;
+    this.sim.reset({ caseName, size: SIM_DEFAULT_SIZE[caseName], seed: this.sim.status?.setup.seed ?? SIM_DEFAULT_SEED,
+      ...(caseName === 'thermal' ? { sources: [this.source()] } : {}) });
+  }
+
+  update(s: SimStatus | null): void {
+    this.element.hidden = !s;
+    if (!s) return;
+    this.caseSel.value = s.setup.caseName;
+    this.runBtn.textContent = s.running ? 'Pause' : 'Start';
+    this.sourceBox.hidden = s.setup.caseName !== 'thermal';
+  }
+}
