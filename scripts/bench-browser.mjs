@@ -1,10 +1,13 @@
 // Render-side benchmark in headless Chromium (SwiftShader, so CPU-bound: compare rows, not
 // absolute numbers): frame ms against slice count on a 128^3 grid, what the half-resolution
-// texture level saves and costs (PSNR), and the re-shade time while dragging the light.
-//   node scripts/bench-browser.mjs [--size WxH] [--out DIR]
+// texture level saves and costs (PSNR), and the re-shade time while dragging the light; then
+// the physical model's sun sweep on the GPU (src/render/gpu-sweep.ts) against the wasm sweep
+// (browser-sweep.json / .md; --sweep-only runs just that part).
+//   node scripts/bench-browser.mjs [--size WxH] [--out DIR] [--sweep-only]
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch, waitReady, haveChromium } from '../tests/browser/harness.mjs';
+import { openSweepPage } from '../tests/browser/gpu-sweep-page.mjs';
 
 const arg = (name, fallback) => {
   const i = process.argv.indexOf(name);
@@ -17,8 +20,39 @@ if (!haveChromium) {
   process.exit(process.argv.includes('--require') ? 1 : 0);
 }
 
+/** GPU vs wasm sweep, median ms, on the procedural cloud at 64^3 and 128^3, two suns. */
+async function sweepBench() {
+  const page = await openSweepPage(h);
+  const lights = [{ kind: 'directional', xyz: [0.3, 0.2, 1] }, { kind: 'directional', xyz: [1, 0.4, 0.3] }];
+  const rows = [];
+  for (const [n, repeats] of [[64, 9], [128, 5]]) {
+    const r = await page.evaluate(([n, k, l]) => window.sweepPage.bench(n, k, l), [n, repeats, lights]);
+    if (!r) throw new Error('bench-browser: no GPU sweep (EXT_color_buffer_float or OES_texture_float_linear missing)');
+    rows.push(...r);
+  }
+  if (page.errors.length) throw new Error(`bench-browser: page errors: ${page.errors.join('; ')}`);
+  await page.context().close();
+  const md = ['Sun sweep of the physical model (sigma_t 30, procedural cloud), median ms in headless Chromium: the GPU numbers are '
+    + 'SwiftShader (WebGL2 on the CPU), not a GPU. wasm: the cv_shade_physical call (Core.shadePhysical\'s ms). GPU: '
+    + 'GpuSweep.sweep() until a one-texel readback of T returns (one draw per slab, plus one per z layer for a sun along x). '
+    + 'Upload: the R32F density (clamp, texSubImage3D, one-texel readback).', '',
+    '| grid | sun (sweep axis) | wasm ms | GPU ms | GPU / wasm | density upload ms |', '|---|---|---:|---:|---:|---:|',
+    ...rows.map((r) => `| ${r.n}^3 | ${r.light.join(',')} (${r.axis}) | ${r.wasmMs.toFixed(1)} | ${r.gpuMs.toFixed(1)} | ${(r.gpuMs / r.wasmMs).toFixed(2)} | ${r.uploadMs.toFixed(1)} |`)].join('\n');
+  console.log(md);
+  mkdirSync(outDir, { recursive: true });
+  writeFileSync(join(outDir, 'browser-sweep.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', rows }, null, 1) + '\n');
+  writeFileSync(join(outDir, 'browser-sweep.md'), md + '\n');
+}
+
 const h = await launch();
 try {
+  if (!process.argv.includes('--sweep-only')) await renderBench();
+  await sweepBench();
+} finally {
+  await h.close();
+}
+
+async function renderBench() {
   const page = await h.page(W, H);
   await page.goto(`${h.base}#src=sample:procedural128&camera=0,-3.2,1.4&light=40,30,30&jitter=0.5&slices=100&lod=1`);
   await waitReady(page, 180000);
@@ -67,6 +101,5 @@ try {
   mkdirSync(outDir, { recursive: true });
   writeFileSync(join(outDir, 'browser-render.json'), JSON.stringify({ date: new Date().toISOString(), size: [W, H], ...result }, null, 1) + '\n');
   writeFileSync(join(outDir, 'browser-render.md'), md + '\n');
-} finally {
-  await h.close();
+  await page.context().close();
 }

@@ -2,7 +2,8 @@
 // shaded 3D texture, front to back, skipping the empty space around the cloud. Two paths:
 // the thesis model's emission (texture: density, light fraction) and, when DrawParams.medium
 // is given, physically based radiance (texture: density, the light's transmittance T),
-// tone-mapped as src/render/tonemap.ts does.
+// tone-mapped as src/render/tonemap.ts does. The physical path also draws from the GPU sweep's
+// textures (setGpuVolume: density and T in two R32F textures, src/render/gpu-sweep.ts).
 import { createProgram, type Program } from './gl-util.js';
 import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER, MAX_OCTAVES } from './shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
@@ -41,17 +42,25 @@ export interface SkyParams {
   groundAlbedo: Vec3 | null;
 }
 
+/** The GPU sweep's textures (GpuSweep): R32F density and transmittance, (nx, ny, nz). */
+export interface GpuVolume {
+  dims: [number, number, number];
+  density: WebGLTexture;
+  transmittance: WebGLTexture;
+}
+
 /** World-space box of the voxels with density > 0, grown by one voxel (trilinear reach).
- * texels: RG8 bytes or RG16F bits (either way, 0 in the first channel is density 0). */
-export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array,
-  spacing?: Spacing): { min: Vec3; max: Vec3 } | null {
+ * texels: RG8 bytes or RG16F bits (either way, 0 in the first channel is density 0), or with
+ * stride 1 the densities themselves. */
+export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array | Float32Array,
+  spacing?: Spacing, stride = 2): { min: Vec3; max: Vec3 } | null {
   const [nx, ny, nz] = dims;
   let x0 = nx, y0 = ny, z0 = nz, x1 = -1, y1 = -1, z1 = -1;
   let idx = 0;
   for (let k = 0; k < nz; k++) {
     for (let j = 0; j < ny; j++) {
       for (let i = 0; i < nx; i++, idx++) {
-        if (rg8[2 * idx] === 0) continue;
+        if (rg8[stride * idx] === 0) continue;
         if (i < x0) x0 = i; if (i > x1) x1 = i;
         if (j < y0) y0 = j; if (j > y1) y1 = j;
         if (k < z0) z0 = k; if (k > z1) z1 = k;
@@ -74,6 +83,8 @@ export class VolumeRenderer {
   private image: { texture: WebGLTexture; w: number; h: number } | null = null;
   private vao: WebGLVertexArrayObject | null;
   private volume: VolumeTexture | null = null;
+  /** Set by setGpuVolume (owned by the caller's GpuSweep); it replaces volume. */
+  private gpu: GpuVolume | null = null;
   private box: { min: Vec3; max: Vec3 } | null = null;
   private spacing: Spacing | undefined;
 
@@ -83,42 +94,59 @@ export class VolumeRenderer {
   }
 
   get dims(): [number, number, number] | null {
-    return this.volume ? this.volume.dims : null;
+    return this.gpu?.dims ?? this.volume?.dims ?? null;
   }
 
   get textureBytes(): number {
-    return this.volume ? this.volume.bytes : 0;
+    return this.gpu ? 8 * this.gpu.dims[0] * this.gpu.dims[1] * this.gpu.dims[2] : this.volume ? this.volume.bytes : 0;
   }
 
   /** Uploads interleaved RG8 (density, light; packRG8) or, as a Uint16Array, RG16F bits
    * (density, transmittance; packRG16F), or those followed by the multiple-scattering volume
    * (packRG16FWithVolume, for medium.ms 'volume'); the box to skip to is found here once. */
   setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array, spacing?: Spacing): void {
+    this.gpu = null;
     this.volume = uploadVolume(this.gl, this.volume, dims, texels);
     this.spacing = spacing;
     this.box = nonEmptyBox(dims, texels.subarray(0, 2 * dims[0] * dims[1] * dims[2]), spacing);
+  }
+
+  /** The physical path from the GPU sweep's textures (one level, no multiple-scattering
+   * volume); density: the values uploaded to it, for the box to skip to. The textures stay the
+   * caller's; setVolume switches back to uploaded texels. */
+  setGpuVolume(gpu: GpuVolume, density: Float32Array, spacing?: Spacing): void {
+    if (this.volume) {
+      this.gl.deleteTexture(this.volume.texture);
+      if (this.volume.ms) this.gl.deleteTexture(this.volume.ms);
+      this.volume = null;
+    }
+    this.gpu = gpu;
+    this.spacing = spacing;
+    this.box = nonEmptyBox(gpu.dims, density, spacing, 1);
   }
 
   draw(camera: Camera, params: DrawParams, width: number, height: number): void {
     const gl = this.gl;
     gl.viewport(0, 0, width, height);
     const bg = params.background;
-    if (!this.volume || !this.box) {
+    const volume = this.gpu ? { texture: this.gpu.density, dims: this.gpu.dims, levels: 1 } : this.volume;
+    if (this.gpu && !params.medium) throw new Error('VolumeRenderer: the GPU sweep\'s textures need the physical path (DrawParams.medium)');
+    if (!volume || !this.box) {
       // Nothing to march: the background (tone-mapped on the physical path, as the shader does).
       const c = params.medium ? bg.map((v) => toneMap(v, params.exposure ?? EXPOSURE_DEFAULT)) : bg;
       gl.clearColor(c[0], c[1], c[2], 1);
       gl.clear(gl.COLOR_BUFFER_BIT);
       return;
     }
-    const [nx, ny, nz] = this.volume.dims;
-    const hs = voxelSizes(this.volume.dims, this.spacing);
+    const [nx, ny, nz] = volume.dims;
+    const hs = voxelSizes(volume.dims, this.spacing);
     const half: Vec3 = [nx * hs[0] / 2, ny * hs[1] / 2, nz * hs[2] / 2];
     const diagonal = 2 * Math.hypot(half[0], half[1], half[2]);
     const b = basis(camera);
     const p = params.medium ? (this.physical ??= createProgram(gl, VERTEX_SHADER, PHYSICAL_FRAGMENT_SHADER)) : this.program;
     gl.useProgram(p.program);
     gl.activeTexture(gl.TEXTURE0);
-    gl.bindTexture(gl.TEXTURE_3D, this.volume.texture);
+    gl.bindTexture(gl.TEXTURE_3D, volume.texture);
     gl.uniform1i(p.uniform('uVolume'), 0);
     gl.uniform3fv(p.uniform('uEye'), camera.eye);
     gl.uniform3fv(p.uniform('uForward'), b.forward);
@@ -132,11 +160,16 @@ export class VolumeRenderer {
     gl.uniform1f(p.uniform('uStep'), diagonal / Math.max(1, params.slices));
     gl.uniform3f(p.uniform('uInvVoxel'), 1 / hs[0], 1 / hs[1], 1 / hs[2]);
     gl.uniform1f(p.uniform('uJitter'), params.jitter);
-    gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, this.volume.levels - 1));
+    gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, volume.levels - 1));
     gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
     gl.uniform3fv(p.uniform('uBackground'), bg);
     if (params.medium) this.setMediumUniforms(p, params.medium, params.exposure ?? EXPOSURE_DEFAULT);
     if (params.medium) {
+      gl.uniform1i(p.uniform('uSplitT'), this.gpu ? 1 : 0);
+      gl.activeTexture(gl.TEXTURE2);
+      gl.bindTexture(gl.TEXTURE_3D, this.gpu ? this.gpu.transmittance : null);
+      gl.uniform1i(p.uniform('uLightT'), 2);
+      gl.activeTexture(gl.TEXTURE0);
       const sky = params.sky;
       gl.uniform1i(p.uniform('uSky'), sky ? 1 : 0);
       if (sky) {
@@ -244,5 +277,6 @@ export class VolumeRenderer {
     this.image = null;
     gl.deleteVertexArray(this.vao);
     this.volume = null;
+    this.gpu = null;
   }
 }

@@ -90,6 +90,8 @@ precision highp float;
 precision highp sampler3D;
 
 uniform sampler3D uVolume;      // R: density rho in [0, 1], G: the light's transmittance T
+uniform bool uSplitT;           // T from uLightT's R instead (the GPU sweep's textures, gpu-sweep.ts)
+uniform sampler3D uLightT;
 uniform vec3 uEye;
 uniform vec3 uForward;
 uniform vec3 uRight;
@@ -182,6 +184,7 @@ ${RAY_SETUP}
       if (t > t1) break;
       vec3 x = uEye + t * dir;
       vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
+      if (uSplitT) v.g = textureLod(uLightT, x * toTex + 0.5, uLod).r;
       float rho = clamp(v.r, 0.0, 1.0);
       if (!(rho > 0.0)) continue;
       float keep = exp(-uSigmaT * rho * uStep);
