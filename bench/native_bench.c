@@ -51,7 +51,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(model, "thesis-physical"))
             err = cv_shade_thesis_physical(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, order, T, I, work, work_bytes);
         else if (!strcmp(model, "physical"))
-            err = cv_shade_physical(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, bricks, T, work, work_bytes);
+            err = cv_shade_physical(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, T, work, work_bytes);
         else if (!strcmp(model, "exact"))
             err = cv_shade_exact(rho, nx, ny, nz, NULL, kind, lx, ly, lz, sigma, step, bricks, NULL, 0, T);
         else if (!strcmp(model, "floor"))

@@ -28,18 +28,27 @@ extern "C" {
 #define CV_API(name)
 #endif
 
-/* Error codes (negative); CV_OK is 0. */
+/* Error codes (negative), of every function of this header; CV_OK is 0. cv_error_name() gives
+ * each one's name and meaning. (The decoders, zstd.h, lz4.h, blosc.h, inflate.h, have their own
+ * int64 codes and *_error_name functions.) */
 enum {
     CV_OK = 0,
-    CV_ERR_NULL = -1,    /* a required pointer is NULL */
-    CV_ERR_DIMS = -2,    /* a dimension < 1, or nx*ny*nz does not fit in 32 bits */
-    CV_ERR_LIGHT = -3,   /* light position not finite, or a zero / non-finite direction */
-    CV_ERR_ORDER = -4,   /* unknown processing order */
-    CV_ERR_KIND = -5,    /* unknown light kind */
-    CV_ERR_WORK = -6,    /* work buffer smaller than cv_thesis_work_bytes() */
-    CV_ERR_PARAM = -9,   /* a model parameter (sigma_t, step, ...) is not finite or out of range */
-    CV_ERR_SPACING = -10 /* spacing not finite and > 0, or its axes differ by more than 1e6 */
+    CV_ERR_NULL = -1,     /* a required pointer is NULL */
+    CV_ERR_DIMS = -2,     /* a dimension < 1, or nx*ny*nz does not fit in 32 bits */
+    CV_ERR_LIGHT = -3,    /* light position not finite or beyond its bound, or a zero / non-finite direction */
+    CV_ERR_ORDER = -4,    /* unknown processing order */
+    CV_ERR_KIND = -5,     /* unknown light kind */
+    CV_ERR_WORK = -6,     /* work buffer smaller than the function's *_work_bytes() (or misaligned) */
+    CV_ERR_VIEW = -7,     /* a view (or sky) value is not finite or out of range (see CV_VIEW_DOUBLES) */
+    CV_ERR_IMAGE = -8,    /* width or height < 1, or width * height > CV_RENDER_MAX_PIXELS */
+    CV_ERR_PARAM = -9,    /* a model parameter (sigma_t, step, ...) is not finite or out of range */
+    CV_ERR_SPACING = -10, /* spacing not finite and > 0, or its axes differ by more than 1e6 */
+    CV_ERR_MEDIUM = -16   /* a medium value is not finite or out of range (see CV_MEDIUM_DOUBLES) */
 };
+
+/* "CV_ERR_NAME: what it means" for a code above ("CV_OK: no error" for 0), or a text starting
+ * "unknown" for any other code. A static string: never NULL, never to be freed. */
+CV_API(cv_error_name) const char *cv_error_name(int32_t code);
 
 /* Light kinds. */
 enum {
@@ -122,12 +131,6 @@ CV_API(cv_thesis_constant) double cv_thesis_constant(void);
  * Pixel = C + (1 - A) background. Only the sub-box holding voxels with rho > 0 (expanded by
  * one voxel) is marched, which skips only zero-density samples and changes no result. */
 
-/* Error codes of cv_render (beyond CV_ERR_NULL and CV_ERR_DIMS). */
-enum {
-    CV_ERR_VIEW = -7,  /* a view value is not finite or out of range (see CV_VIEW_DOUBLES) */
-    CV_ERR_IMAGE = -8  /* width or height < 1, or width * height > CV_RENDER_MAX_PIXELS */
-};
-
 /* The view array of cv_render, CV_VIEW_DOUBLES = 19 doubles (3+3+3+1+1+1+3+1+3):
  *   [0..2]   eye xyz (world units)
  *   [3..5]   target xyz (!= eye)
@@ -139,6 +142,18 @@ enum {
  *   [15]     light intensity (>= 0); usual 1
  *   [16..18] background rgb (>= 0); usual 0, 0, 0 */
 #define CV_VIEW_DOUBLES 19
+/* Offsets into the view array (mirrored once in src/core/cloudview.ts, VIEW). */
+enum {
+    CV_VIEW_EYE = 0,         /* 3 doubles */
+    CV_VIEW_TARGET = 3,      /* 3 */
+    CV_VIEW_UP = 6,          /* 3 */
+    CV_VIEW_FOV = 9,
+    CV_VIEW_SLICES = 10,
+    CV_VIEW_JITTER = 11,
+    CV_VIEW_COLOR = 12,      /* 3 */
+    CV_VIEW_INTENSITY = 15,
+    CV_VIEW_BACKGROUND = 16  /* 3 */
+};
 #define CV_RENDER_MAX_SLICES 4000
 #define CV_RENDER_MAX_PIXELS (1 << 26)
 
@@ -197,10 +212,23 @@ int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t 
  *   [13]     A, sky radiance, in [0, 1e30]; default 0.15
  *   [14]     q in [0, 64], the ambient occlusion exponent (T^q; 0 unoccluded); default 0.5
  * Any other non-finite or out-of-range value gives CV_ERR_MEDIUM. */
-enum {
-    CV_ERR_MEDIUM = -16 /* a medium value is not finite or out of range (see CV_MEDIUM_DOUBLES) */
-};
 #define CV_MEDIUM_DOUBLES 15
+/* Offsets into the medium array (mirrored once in src/core/cloudview.ts, MEDIUM). */
+enum {
+    CV_MEDIUM_KIND = 0,
+    CV_MEDIUM_LIGHT = 1,     /* 3 doubles: point position or sun direction */
+    CV_MEDIUM_SIGMA_T = 4,
+    CV_MEDIUM_ALBEDO = 5,
+    CV_MEDIUM_G = 6,
+    CV_MEDIUM_POWER = 7,     /* E (sun) or I (point light) */
+    CV_MEDIUM_MS = 8,
+    CV_MEDIUM_OCTAVES = 9,
+    CV_MEDIUM_OCTAVE_A = 10,
+    CV_MEDIUM_OCTAVE_B = 11,
+    CV_MEDIUM_OCTAVE_C = 12,
+    CV_MEDIUM_AMBIENT = 13,
+    CV_MEDIUM_AO = 14
+};
 #define CV_MEDIUM_MAX_OCTAVES 8
 #define CV_MEDIUM_MIN_R2 1e-4   /* point light: E(x) = I / max(r^2, this) (r >= 0.01 units) */
 
@@ -311,8 +339,6 @@ int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
  *                  CV_LIGHT_DIRECTIONAL ((lx, ly, lz) toward the light, not zero); else
  *                  CV_ERR_KIND / CV_ERR_LIGHT
  *   sigma_t        in [0, CV_PHYSICAL_MAX_SIGMA], finite (else CV_ERR_PARAM)
- *   bricks         cv_build_bricks() output or NULL; accepted and ignored (an empty voxel costs
- *                  the sweep one interpolation and no exp, about what checking a brick would)
  *   transmittance  n floats out, in [0, 1], finite for every input (below 1e-30 stored as 0)
  *   work           cv_physical_work_bytes() bytes, 4-byte aligned (NULL allowed when that is 0)
  * Peak memory: density + transmittance + work <= 12 bytes per voxel plus 16 bytes per slab of
@@ -330,8 +356,7 @@ size_t cv_physical_work_bytes(int32_t nx, int32_t ny, int32_t nz);
 CV_API(cv_shade_physical)
 int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                           int32_t light_kind, double lx, double ly, double lz, double sigma_t,
-                          const uint8_t *bricks, float *transmittance, void *work,
-                          size_t work_bytes);
+                          float *transmittance, void *work, size_t work_bytes);
 /* ---- end of physical model ---------------------------------------------------------------- */
 
 /* ---- Path tracer (pathtrace.c): the ground truth for multiple scattering --------------------

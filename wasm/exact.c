@@ -35,7 +35,9 @@ typedef struct {
 
 /* Texel coordinate u (already clamped to the box, [-0.5, n - 0.5]) -> clamped base index,
  * stride to the second texel (0 at the edges: clamp-to-edge) and fraction. u + 1 > 0, so the
- * cast floors. */
+ * cast floors. Not cv_texel (internal.h): this one keeps the fraction of the unclamped floor,
+ * and its base voxel is the one the brick skipping is proved for; the value it samples through
+ * cv_trilinear is the same clamp-to-edge field (up to the rounding of u + 1 near u = 0). */
 static inline void texel(double u, int32_t n, int32_t *i0, int32_t *di, double *f) {
     int32_t fl = (int32_t)(u + 1.0) - 1;
     *f = u - (double)fl;
@@ -46,8 +48,6 @@ static inline void texel(double u, int32_t n, int32_t *i0, int32_t *di, double *
 }
 
 static inline double clampu(double u, double hi) { return u < -0.5 ? -0.5 : u > hi ? hi : u; }
-
-static inline double lerp(double a, double b, double f) { return a + (b - a) * f; }
 
 
 /* Exit distance from texel coordinate u along d (inv = 1/d) of the region whose samples have
@@ -68,17 +68,6 @@ static inline int32_t texel_in(double u, int32_t n, double *f) {
     if (a > n - 2) a = n - 2;
     *f = u - (double)a;
     return a;
-}
-
-/* Trilinear value at base p0 with strides ox, oy, oz to the second texels and fractions. */
-static inline double trilinear(const float *p0, uint32_t ox, uint32_t oy, uint32_t oz,
-                               double fx, double fy, double fz) {
-    const float *p1 = p0 + oz;
-    const double c00 = lerp(cv_rho01(p0), cv_rho01(p0 + ox), fx);
-    const double c10 = lerp(cv_rho01(p0 + oy), cv_rho01(p0 + oy + ox), fx);
-    const double c01 = lerp(cv_rho01(p1), cv_rho01(p1 + ox), fx);
-    const double c11 = lerp(cv_rho01(p1 + oy), cv_rho01(p1 + oy + ox), fx);
-    return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
 }
 
 /* Integral of rho d tau (voxel units) from o (voxel coordinates) along d, tau in [0, tend]. */
@@ -151,7 +140,7 @@ static double optical_depth(const exact_t *X, const double o[3], const double d[
             }
             tnext = exit;
         }
-        sum += trilinear(rho + ((uint32_t)i0 + sy * (uint32_t)j0 + sz * (uint32_t)k0), ox, oy, oz, fx, fy, fz);
+        sum += cv_trilinear(rho + ((uint32_t)i0 + sy * (uint32_t)j0 + sz * (uint32_t)k0), ox, oy, oz, fx, fy, fz);
         m += 1.0;
     }
     sum *= st;
@@ -160,7 +149,7 @@ static double optical_depth(const exact_t *X, const double o[3], const double d[
     if (t0 < tend) {
         const double tm = 0.5 * (t0 + tend);
         CV_LOCATE(tm)
-        sum += trilinear(rho + ((uint32_t)i0 + sy * (uint32_t)j0 + sz * (uint32_t)k0), ox, oy, oz, fx, fy, fz) * (tend - t0);
+        sum += cv_trilinear(rho + ((uint32_t)i0 + sy * (uint32_t)j0 + sz * (uint32_t)k0), ox, oy, oz, fx, fy, fz) * (tend - t0);
     }
 #undef CV_LOCATE
     return sum;
@@ -199,10 +188,14 @@ int32_t cv_shade_exact(const float *density, int32_t nx, int32_t ny, int32_t nz,
     if (!density || !transmittance) return CV_ERR_NULL;
     const uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
-    if (light_kind != CV_LIGHT_POINT && light_kind != CV_LIGHT_DIRECTIONAL) return CV_ERR_KIND;
-    if (!isfinite(lx) || !isfinite(ly) || !isfinite(lz)) return CV_ERR_LIGHT;
+    cv_light_t L;
+    const int32_t lerr = cv_light_make(light_kind, lx, ly, lz, CV_LIGHT_ANY_COORD, &L);
+    if (lerr) return lerr;
+    /* the sun's unit vector, as unit() gives it (components below CV_EXACT_TINY flushed) */
     double sun[3] = {0.0, 0.0, 0.0};
-    if (light_kind == CV_LIGHT_DIRECTIONAL && unit(lx, ly, lz, sun) == 0.0) return CV_ERR_LIGHT;
+    if (light_kind == CV_LIGHT_DIRECTIONAL) {
+        for (int a = 0; a < 3; a++) sun[a] = fabs(L.xyz[a]) < CV_EXACT_TINY ? 0.0 : L.xyz[a];
+    }
     if (!(sigma_t >= 0.0 && sigma_t <= CV_EXACT_MAX_SIGMA)) return CV_ERR_PARAM;
     if (!(step_h >= CV_EXACT_MIN_STEP && step_h <= 1.0)) return CV_ERR_PARAM;
     if (voxels) {

@@ -101,25 +101,48 @@ static inline double cv_centre(int32_t i, int32_t n, double h) {
     return ((double)i + 0.5) * h - (double)n * h * 0.5;
 }
 
+/* ---- Density: the one clamp and the one trilinear sampler ---------------------------------
+ * Every model and renderer reads a voxel as clamp(v, 0, 1): NaN and -Inf -> 0, +Inf -> 1
+ * (cv_sanitize's rule, without counting). Done on the bits, without branches (a data-dependent
+ * branch per voxel mispredicts at every cloud edge): negatives (and -0, -NaN) -> +0, +NaN -> 0,
+ * above 1 (and +Inf) -> 1. */
 static inline float cv_clamp_density(float v) {
-    /* NaN fails both comparisons and becomes 0; -Inf -> 0, +Inf -> 1. */
-    if (!(v > 0.0f)) return 0.0f;
-    if (v > 1.0f) return 1.0f;
-    return v;
-}
-
-/* cv_clamp_density(v) as a double, without branches (a data-dependent branch per corner
- * mispredicts at every cloud edge), for the trilinear samplers of exact.c and pathtrace.c: on the bits, negatives (and -NaN) -> +0, +NaN -> 0,
- * >= 1 (and +Inf) -> 1. */
-static inline double cv_rho01(const float *p) {
-    union { float f; int32_t i; } v;
-    v.f = *p;
-    int32_t b = v.i;
+    union { float f; int32_t i; } u;
+    u.f = v;
+    int32_t b = u.i;
     b = b < 0 ? 0 : b;
     b = b > 0x7f800000 ? 0 : b;
     b = b > 0x3f800000 ? 0x3f800000 : b;
-    v.i = b;
-    return (double)v.f;
+    u.i = b;
+    return u.f;
+}
+
+static inline double cv_lerp(double a, double b, double f) { return a + (b - a) * f; }
+
+/* Texel coordinate u (voxel centre i at u = i) along an axis of n voxels, clamp-to-edge (GL
+ * CLAMP_TO_EDGE; NaN -> 0): base voxel *i0, step *di (1, or 0 at the last voxel) to the second
+ * texel, fraction *f in [0, 1). */
+static inline void cv_texel(double u, int32_t n, int32_t *i0, int32_t *di, double *f) {
+    const double hi = (double)(n - 1);
+    u = u > 0.0 ? (u < hi ? u : hi) : 0.0;
+    int32_t b = (int32_t)u;
+    if (b > n - 1) b = n - 1;
+    *i0 = b;
+    *di = b < n - 1 ? 1 : 0;
+    *f = u - (double)b;
+}
+
+/* Trilinear clamp(rho, 0, 1) from the base voxel p0, with strides ox, oy, oz to the second texel
+ * along x, y, z (0 at a clamped edge) and fractions fx, fy, fz: x first, then y, then z (every
+ * caller's order, so all give the same bits). */
+static inline double cv_trilinear(const float *p0, uint32_t ox, uint32_t oy, uint32_t oz,
+                                  double fx, double fy, double fz) {
+    const float *p1 = p0 + oz;
+    const double c00 = cv_lerp(cv_clamp_density(p0[0]), cv_clamp_density(p0[ox]), fx);
+    const double c10 = cv_lerp(cv_clamp_density(p0[oy]), cv_clamp_density(p0[oy + ox]), fx);
+    const double c01 = cv_lerp(cv_clamp_density(p1[0]), cv_clamp_density(p1[ox]), fx);
+    const double c11 = cv_lerp(cv_clamp_density(p1[oy]), cv_clamp_density(p1[oy + ox]), fx);
+    return cv_lerp(cv_lerp(c00, c10, fy), cv_lerp(c01, c11, fy), fz);
 }
 
 /* Orders (orders.c). Each fills order[0..n) with voxel indices such that every voxel comes
@@ -139,10 +162,40 @@ static inline uint64_t cv_count_entries(uint32_t n, uint64_t axes) {
     return axes + 2 > radix ? axes + 2 : radix;
 }
 
+/* ---- The light (medium.c): the one constructor and validator ------------------------------
+ * Every function that takes a light (the models' light_kind, lx, ly, lz; the medium array's
+ * kind and xyz) builds it with cv_light_make: the kind (else CV_ERR_KIND), finite coordinates
+ * (else CV_ERR_LIGHT), a point light within the caller's coordinate bound, a sun direction not
+ * zero, normalised (else CV_ERR_LIGHT). The bounds, by what the caller computes with a point
+ * light's position:
+ *   CV_LIGHT_MAX_COORD (1e150): the shading models (thesis, thesis-physical, physical,
+ *     multiscatter) square coordinates and distances (thesis's keys K (K - 2L), the sweeps'
+ *     |L - K|^2 in voxel units, up to (1e150 / h)^2 h^2 ~ 1e300): beyond it they overflow, and
+ *     such a light is a sun anyway.
+ *   CV_RENDER_MAX_COORD (1e9): the renderers' medium array (cv_render_physical[_sky],
+ *     cv_render_pathtrace), the bound of their eye and target (see below).
+ *   CV_LIGHT_ANY_COORD (no bound): the exact model works along unit vectors rescaled by their
+ *     largest component, so any finite position is shaded (1e300 matches the sun, tested).
+ * Three bounds, not one, in this one place: each is what its functions document in cloudview.h
+ * and their tests pin; one bound for all would change what some of them accept (the renderers
+ * would take lights up to 1e150, or the exact model refuse those beyond it). */
+#define CV_LIGHT_MAX_COORD 1e150
+#define CV_LIGHT_ANY_COORD INFINITY
+#define CV_RENDER_MAX_COORD 1e9   /* |eye|, |target|, |point light| bound: keeps t_m / ds far below 2^53 */
+
+typedef struct {
+    int32_t kind;   /* CV_LIGHT_POINT or CV_LIGHT_DIRECTIONAL */
+    double xyz[3];  /* point: the position (world units); sun: the unit vector toward the light */
+} cv_light_t;
+
+/* CV_OK, CV_ERR_KIND or CV_ERR_LIGHT (checked in that order); *out is written on CV_OK only. A
+ * sun's (x, y, z) is rescaled by its largest |component| first (no overflow or underflow for
+ * huge or tiny vectors), then divided by its length. */
+int32_t cv_light_make(int32_t kind, double x, double y, double z, double max_coord, cv_light_t *out);
+
 /* ---- The view and medium arrays, decoded (medium.c; used by render.c and pathtrace.c) ----
  * One validation for every function that takes CV_VIEW_DOUBLES / CV_MEDIUM_DOUBLES arrays, so
  * they accept the same values and build the same camera bit for bit. */
-#define CV_RENDER_MAX_COORD 1e9   /* |eye|, |target|, |point light| bound: keeps t_m / ds far below 2^53 */
 #define CV_MEDIUM_MAX_VALUE 1e30  /* E, I and A bound: keeps every product finite */
 
 typedef struct {

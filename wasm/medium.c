@@ -1,7 +1,9 @@
-/* The view and medium arrays (CV_VIEW_DOUBLES, CV_MEDIUM_DOUBLES; layouts in cloudview.h):
- * validated and decoded once, here, for every function that takes them (cv_render and
- * cv_render_physical in render.c, cv_render_pathtrace in pathtrace.c), so the renderers accept
- * exactly the same arrays and build exactly the same camera (bit for bit). */
+/* The light, and the view and medium arrays (CV_VIEW_DOUBLES, CV_MEDIUM_DOUBLES; layouts in
+ * cloudview.h): validated and decoded once, here. cv_light_make serves every function that
+ * takes a light (the models and the medium array); cv_parse_view and cv_parse_medium every
+ * function that takes the arrays (cv_render and cv_render_physical in render.c,
+ * cv_render_pathtrace in pathtrace.c), so the renderers accept exactly the same arrays and build
+ * exactly the same camera (bit for bit). */
 #include <math.h>
 #include "internal.h"
 
@@ -31,29 +33,48 @@ static int normalize3(const double v[3], double out[3]) {
 
 static int in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }
 
+int32_t cv_light_make(int32_t kind, double x, double y, double z, double max_coord, cv_light_t *out) {
+    if (kind != CV_LIGHT_POINT && kind != CV_LIGHT_DIRECTIONAL) return CV_ERR_KIND;
+    if (!isfinite(x) || !isfinite(y) || !isfinite(z)) return CV_ERR_LIGHT;
+    if (kind == CV_LIGHT_POINT) {
+        if (fabs(x) > max_coord || fabs(y) > max_coord || fabs(z) > max_coord) return CV_ERR_LIGHT;
+        out->kind = kind;
+        out->xyz[0] = x; out->xyz[1] = y; out->xyz[2] = z;
+        return CV_OK;
+    }
+    const double m = fmax(fabs(x), fmax(fabs(y), fabs(z)));
+    if (!(m > 0.0)) return CV_ERR_LIGHT;
+    x /= m; y /= m; z /= m; /* rescale first so tiny or huge vectors normalise cleanly */
+    const double len = sqrt(x * x + y * y + z * z);
+    out->kind = kind;
+    out->xyz[0] = x / len; out->xyz[1] = y / len; out->xyz[2] = z / len;
+    return CV_OK;
+}
+
 int32_t cv_parse_view(const double *view, cv_view_t *out) {
     for (int i = 0; i < CV_VIEW_DOUBLES; i++) {
         if (!isfinite(view[i])) return CV_ERR_VIEW;
     }
-    for (int i = 0; i < 6; i++) {
+    for (int i = CV_VIEW_EYE; i < CV_VIEW_TARGET + 3; i++) {
         if (fabs(view[i]) > CV_RENDER_MAX_COORD) return CV_ERR_VIEW;
     }
-    const double fov = view[9], slices = view[10], jitter = view[11];
+    const double fov = view[CV_VIEW_FOV], slices = view[CV_VIEW_SLICES], jitter = view[CV_VIEW_JITTER];
     if (!(fov > 0.0 && fov < 180.0)) return CV_ERR_VIEW;
     if (!(slices >= 1.0 && slices <= CV_RENDER_MAX_SLICES) || floor(slices) != slices) return CV_ERR_VIEW;
     if (!(jitter >= 0.0 && jitter < 1.0)) return CV_ERR_VIEW;
-    for (int i = 12; i < CV_VIEW_DOUBLES; i++) {
+    for (int i = CV_VIEW_COLOR; i < CV_VIEW_DOUBLES; i++) {
         if (!(view[i] >= 0.0)) return CV_ERR_VIEW;
     }
-    const double diff[3] = {view[3] - view[0], view[4] - view[1], view[5] - view[2]};
+    const double *eye = view + CV_VIEW_EYE, *target = view + CV_VIEW_TARGET;
+    const double diff[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
     double f[3], up[3], r[3], fxu[3];
     if (!normalize3(diff, f)) return CV_ERR_VIEW; /* eye == target */
-    if (!normalize3(view + 6, up)) return CV_ERR_VIEW;
+    if (!normalize3(view + CV_VIEW_UP, up)) return CV_ERR_VIEW;
     cross3(f, up, fxu);
     if (!(sqrt(dot3(fxu, fxu)) >= CV_RENDER_MIN_SIN)) return CV_ERR_VIEW; /* up parallel to F */
     normalize3(fxu, r);
     for (int a = 0; a < 3; a++) {
-        out->eye[a] = view[a];
+        out->eye[a] = eye[a];
         out->f[a] = f[a];
         out->r[a] = r[a];
     }
@@ -62,34 +83,43 @@ int32_t cv_parse_view(const double *view, cv_view_t *out) {
     out->slices = slices;
     out->jitter = jitter;
     for (int c = 0; c < 3; c++) {
-        out->col[c] = view[12 + c] * view[15];
-        out->bg[c] = view[16 + c];
+        out->col[c] = view[CV_VIEW_COLOR + c] * view[CV_VIEW_INTENSITY];
+        out->bg[c] = view[CV_VIEW_BACKGROUND + c];
     }
     return CV_OK;
 }
 
 int32_t cv_parse_medium(const double *m, cv_medium_t *md) {
-    if (!(m[0] == CV_LIGHT_POINT || m[0] == CV_LIGHT_DIRECTIONAL)) return CV_ERR_KIND;
-    for (int i = 1; i < 4; i++) {
-        if (!isfinite(m[i])) return CV_ERR_LIGHT;
+    /* The order of the checks decides which code a medium with several bad values gets: the
+     * kind, the light's finiteness, the other values' finiteness, then the light's bound or
+     * zero direction (cv_light_make), then the ranges. */
+    const double kind = m[CV_MEDIUM_KIND], *xyz = m + CV_MEDIUM_LIGHT;
+    if (!(kind == CV_LIGHT_POINT || kind == CV_LIGHT_DIRECTIONAL)) return CV_ERR_KIND;
+    for (int i = 0; i < 3; i++) {
+        if (!isfinite(xyz[i])) return CV_ERR_LIGHT;
     }
-    for (int i = 4; i < CV_MEDIUM_DOUBLES; i++) {
+    for (int i = CV_MEDIUM_SIGMA_T; i < CV_MEDIUM_DOUBLES; i++) {
         if (!isfinite(m[i])) return CV_ERR_MEDIUM;
     }
-    md->point = m[0] == CV_LIGHT_POINT;
-    for (int a = 0; a < 3; a++) md->pos[a] = m[1 + a];
+    cv_light_t L;
+    const int32_t err = cv_light_make((int32_t)kind, xyz[0], xyz[1], xyz[2], CV_RENDER_MAX_COORD, &L);
+    if (err) return err;
+    md->point = L.kind == CV_LIGHT_POINT;
+    for (int a = 0; a < 3; a++) md->pos[a] = xyz[a];
     if (md->point) {
-        for (int i = 1; i < 4; i++) {
-            if (fabs(m[i]) > CV_RENDER_MAX_COORD) return CV_ERR_LIGHT;
-        }
         md->travel[0] = md->travel[1] = md->travel[2] = 0.0;
     } else {
+        /* Normalised as the camera's vectors are (normalize3: products with reciprocals), not
+         * taken from L.xyz (quotients), which differs in the last bit: the renderers' images
+         * stay what they were, bit for bit. */
         double u[3];
-        if (!normalize3(md->pos, u)) return CV_ERR_LIGHT;
+        normalize3(xyz, u);
         for (int a = 0; a < 3; a++) md->travel[a] = u[a] * -1.0;
     }
-    const double sigma_t = m[4], albedo = m[5], g = m[6], power = m[7], ms = m[8], octaves = m[9];
-    const double a = m[10], b = m[11], c = m[12], ambient = m[13], ao = m[14];
+    const double sigma_t = m[CV_MEDIUM_SIGMA_T], albedo = m[CV_MEDIUM_ALBEDO], g = m[CV_MEDIUM_G];
+    const double power = m[CV_MEDIUM_POWER], ms = m[CV_MEDIUM_MS], octaves = m[CV_MEDIUM_OCTAVES];
+    const double a = m[CV_MEDIUM_OCTAVE_A], b = m[CV_MEDIUM_OCTAVE_B], c = m[CV_MEDIUM_OCTAVE_C];
+    const double ambient = m[CV_MEDIUM_AMBIENT], ao = m[CV_MEDIUM_AO];
     if (!in_range(sigma_t, 0.0, 1e6) || !in_range(albedo, 0.0, 1.0) || !(fabs(g) < 1.0) ||
         !in_range(power, 0.0, CV_MEDIUM_MAX_VALUE) || !(ms == 0.0 || ms == 1.0) ||
         !in_range(octaves, 1.0, CV_MEDIUM_MAX_OCTAVES) || floor(octaves) != octaves ||

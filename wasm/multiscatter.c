@@ -437,18 +437,13 @@ int32_t cv_shade_multiscatter(const float *density, int32_t nx, int32_t ny, int3
     const uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     if (!density || !transmittance || !out || !work) return CV_ERR_NULL;
-    if (light_kind != CV_LIGHT_POINT && light_kind != CV_LIGHT_DIRECTIONAL) return CV_ERR_KIND;
-    if (!isfinite(lx) || !isfinite(ly) || !isfinite(lz)) return CV_ERR_LIGHT;
+    cv_light_t L;
+    const int32_t lerr = cv_light_make(light_kind, lx, ly, lz, CV_LIGHT_MAX_COORD, &L);
+    if (lerr) return lerr;
     ms_model M = {0};
     M.point = light_kind == CV_LIGHT_POINT;
     if (!M.point) {
-        const double mx = fmax(fabs(lx), fmax(fabs(ly), fabs(lz)));
-        if (!(mx > 0.0)) return CV_ERR_LIGHT;
-        double u[3] = {lx / mx, ly / mx, lz / mx};
-        const double len = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-        for (int a = 0; a < 3; a++) M.u[a] = u[a] / len;
-    } else if (fabs(lx) > 1e150 || fabs(ly) > 1e150 || fabs(lz) > 1e150) {
-        return CV_ERR_LIGHT;
+        for (int a = 0; a < 3; a++) M.u[a] = L.xyz[a];
     }
     if (!(sigma_t >= 0.0 && sigma_t <= CV_PHYSICAL_MAX_SIGMA) || !(albedo >= 0.0 && albedo <= 1.0) ||
         !(fabs(g) < 1.0) || level < 0 || level > CV_MS_MAX_LEVEL || cycles < 1 || cycles > CV_MS_MAX_CYCLES) {

@@ -86,26 +86,10 @@ static inline double pt_sigma(const pt_scene *S, const double o[3], const double
     if (S->slab) return 1.0;
     int32_t i0[3], di[3];
     double f[3];
-    for (int a = 0; a < 3; a++) {
-        double u = (o[a] + t * d[a] + S->e[a]) * S->inv_h[a] - 0.5;
-        const double hi = (double)(S->n[a] - 1);
-        u = u > 0.0 ? (u < hi ? u : hi) : 0.0; /* clamp to edge (NaN -> 0) */
-        int32_t b = (int32_t)u;
-        if (b > S->n[a] - 1) b = S->n[a] - 1;
-        i0[a] = b;
-        di[a] = b < S->n[a] - 1 ? 1 : 0;
-        f[a] = u - (double)b;
-    }
+    for (int a = 0; a < 3; a++)
+        cv_texel((o[a] + t * d[a] + S->e[a]) * S->inv_h[a] - 0.5, S->n[a], &i0[a], &di[a], &f[a]);
     const float *p = S->rho + ((uint32_t)i0[0] + S->sy * (uint32_t)i0[1] + S->sz * (uint32_t)i0[2]);
-    const uint32_t ox = (uint32_t)di[0], oy = (uint32_t)di[1] * S->sy, oz = (uint32_t)di[2] * S->sz;
-#define R01(q) cv_rho01(q)
-    const double c00 = R01(p) + (R01(p + ox) - R01(p)) * f[0];
-    const double c10 = R01(p + oy) + (R01(p + oy + ox) - R01(p + oy)) * f[0];
-    const double c01 = R01(p + oz) + (R01(p + oz + ox) - R01(p + oz)) * f[0];
-    const double c11 = R01(p + oz + oy) + (R01(p + oz + oy + ox) - R01(p + oz + oy)) * f[0];
-#undef R01
-    const double c0 = c00 + (c10 - c00) * f[1], c1 = c01 + (c11 - c01) * f[1];
-    return S->sigma_t * (c0 + (c1 - c0) * f[2]);
+    return S->sigma_t * cv_trilinear(p, (uint32_t)di[0], (uint32_t)di[1] * S->sy, (uint32_t)di[2] * S->sz, f[0], f[1], f[2]);
 }
 
 /* ---- majorant segments: a DDA over the majorant cells (or the slab's one segment) --------- */
@@ -425,7 +409,7 @@ int32_t cv_render_pathtrace(const float *density, int32_t nx, int32_t ny, int32_
      * multiple-scattering volume; the path tracer ignores ms). */
     double med[CV_MEDIUM_DOUBLES];
     for (int q = 0; q < CV_MEDIUM_DOUBLES; q++) med[q] = medium[q];
-    if (med[8] == 2.0) med[8] = 0.0;
+    if (med[CV_MEDIUM_MS] == 2.0) med[CV_MEDIUM_MS] = 0.0;
     cv_medium_t md;
     err = cv_parse_medium(med, &md);
     if (err) return err;

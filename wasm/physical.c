@@ -88,10 +88,8 @@ static inline double exp_neg(const exp_table *E, double x) {
     return E->t[j] * p * scale;
 }
 
-static inline double lerp(double a, double b, double f) { return a + (b - a) * f; }
+/* The sweep interpolates G in float (cv_lerp is the double one). */
 static inline float lerpf(float a, float b, float f) { return a + (b - a) * f; }
-
-static inline double rho_at(const float *p) { return (double)cv_clamp_density(*p); }
 
 static inline int32_t imax32(int32_t a, int32_t b) { return a > b ? a : b; }
 static inline int32_t imin32(int32_t a, int32_t b) { return a < b ? a : b; }
@@ -367,25 +365,16 @@ static void stencil_range(double p, double inv, int32_t n, int32_t lo, int32_t h
 
 /* Trilinear density at the light, clamp-to-edge inside the box, 0 outside. */
 static double density_at_light(const point_t *P) {
-    int32_t i0[3], i1[3];
+    int32_t i0[3], di[3];
     double f[3];
     for (int ax = 0; ax < 3; ax++) {
         const double u = P->p[ax];
         if (!(u >= -0.5 && u <= (double)P->n[ax] - 0.5)) return 0.0;
-        double uc = u < 0.0 ? 0.0 : u > (double)(P->n[ax] - 1) ? (double)(P->n[ax] - 1) : u;
-        int32_t fl = (int32_t)uc;
-        if (fl > P->n[ax] - 1) fl = P->n[ax] - 1;
-        i0[ax] = fl;
-        i1[ax] = imin32(fl + 1, P->n[ax] - 1);
-        f[ax] = uc - (double)fl;
+        cv_texel(u, P->n[ax], &i0[ax], &di[ax], &f[ax]);
     }
-    double v[2][2];
-    for (int z = 0; z < 2; z++)
-        for (int y = 0; y < 2; y++) {
-            const ptrdiff_t base = (ptrdiff_t)(y ? i1[1] : i0[1]) * P->st[1] + (ptrdiff_t)(z ? i1[2] : i0[2]) * P->st[2];
-            v[z][y] = lerp(rho_at(P->rho + base + i0[0]), rho_at(P->rho + base + i1[0]), f[0]);
-        }
-    return lerp(lerp(v[0][0], v[0][1], f[1]), lerp(v[1][0], v[1][1], f[1]), f[2]);
+    const float *p0 = P->rho + ((ptrdiff_t)i0[0] + (ptrdiff_t)i0[1] * P->st[1] + (ptrdiff_t)i0[2] * P->st[2]);
+    return cv_trilinear(p0, (uint32_t)di[0], (uint32_t)di[1] * (uint32_t)P->st[1], (uint32_t)di[2] * (uint32_t)P->st[2],
+                        f[0], f[1], f[2]);
 }
 
 /* One slab of a pyramid sweep. */
@@ -633,25 +622,14 @@ static void sweep_pyramid(const point_t *P, int a, int side) {
 
 int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t nz, const double *spacing,
                           int32_t light_kind, double lx, double ly, double lz, double sigma_t,
-                          const uint8_t *bricks, float *transmittance, void *work,
-                          size_t work_bytes) {
-    (void)bricks; /* accepted for the common signature; the sweep gains nothing from them */
+                          float *transmittance, void *work, size_t work_bytes) {
     const uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     const uint64_t need = physical_work_u64(nx, ny, nz);
     if (!density || !transmittance || (need && !work)) return CV_ERR_NULL;
-    if (light_kind != CV_LIGHT_POINT && light_kind != CV_LIGHT_DIRECTIONAL) return CV_ERR_KIND;
-    if (!isfinite(lx) || !isfinite(ly) || !isfinite(lz)) return CV_ERR_LIGHT;
-    double u[3] = {lx, ly, lz};
-    if (light_kind == CV_LIGHT_DIRECTIONAL) {
-        const double mx = fmax(fabs(lx), fmax(fabs(ly), fabs(lz)));
-        if (!(mx > 0.0)) return CV_ERR_LIGHT;
-        for (int a = 0; a < 3; a++) u[a] /= mx; /* rescale first: no overflow or underflow */
-        const double len = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-        for (int a = 0; a < 3; a++) u[a] /= len;
-    } else if (fabs(lx) > 1e150 || fabs(ly) > 1e150 || fabs(lz) > 1e150) {
-        return CV_ERR_LIGHT; /* as cv_shade_thesis: such a light is a sun */
-    }
+    cv_light_t L;
+    const int32_t lerr = cv_light_make(light_kind, lx, ly, lz, CV_LIGHT_MAX_COORD, &L);
+    if (lerr) return lerr;
     if (!(sigma_t >= 0.0 && sigma_t <= CV_PHYSICAL_MAX_SIGMA)) return CV_ERR_PARAM;
     if ((uint64_t)work_bytes < need) return CV_ERR_WORK;
     double h[3];
@@ -667,7 +645,7 @@ int32_t cv_shade_physical(const float *density, int32_t nx, int32_t ny, int32_t 
     if (light_kind == CV_LIGHT_DIRECTIONAL) {
         float *G0 = (float *)work;
         float *G1 = nz >= 2 ? G0 + (size_t)nx * (size_t)ny : NULL;
-        shade_sun(density, nx, ny, nz, u, sigma_t, h, transmittance, G0, G1, &E);
+        shade_sun(density, nx, ny, nz, L.xyz, sigma_t, h, transmittance, G0, G1, &E);
         return CV_OK;
     }
 

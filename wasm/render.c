@@ -97,77 +97,85 @@ static int intersect(vec3 o, vec3 d, const double lo[3], const double hi[3], dou
     return 1;
 }
 
-/* Texel coordinate u = tc * n - 0.5 -> the two clamped texel indices and the fraction. */
-static inline void texel(double u, int32_t n, int32_t *i0, int32_t *i1, double *f) {
-    double fl = floor(u);
-    *f = u - fl;
-    /* Samples lie inside the box up to rounding; the clamp also keeps the cast defined. */
-    if (fl < -1.0) fl = -1.0;
-    if (fl > (double)n) fl = (double)n;
-    int32_t a = (int32_t)fl, b = a + 1;
-    *i0 = a < 0 ? 0 : a > n - 1 ? n - 1 : a;
-    *i1 = b < 0 ? 0 : b > n - 1 ? n - 1 : b;
-}
+/* A sample's trilinear footprint: the base voxel, the strides to the second texel along x, y, z
+ * (0 at a clamped edge) and the fractions (cv_texel, cv_trilinear in internal.h). */
+typedef struct {
+    uint32_t base, ox, oy, oz;
+    double fx, fy, fz;
+} footprint;
 
-static inline double lerp(double a, double b, double f) { return a + (b - a) * f; }
-
-/* Trilinear value of v at the eight corners c[] with fractions fx, fy, fz. */
-static inline double trilinear(const float *v, const uint32_t c[8], double fx, double fy, double fz) {
-    double c00 = lerp(cv_clamp_density(v[c[0]]), cv_clamp_density(v[c[1]]), fx);
-    double c10 = lerp(cv_clamp_density(v[c[2]]), cv_clamp_density(v[c[3]]), fx);
-    double c01 = lerp(cv_clamp_density(v[c[4]]), cv_clamp_density(v[c[5]]), fx);
-    double c11 = lerp(cv_clamp_density(v[c[6]]), cv_clamp_density(v[c[7]]), fx);
-    return lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
-}
-
-/* The eight voxels around world point x for trilinear reads (clamped to the grid) and the
- * fractions between them; both renderers sample through this. */
-static inline void corners(const volume *vol, vec3 x, uint32_t c[8], double *fx, double *fy, double *fz) {
+/* The footprint of world point x (clamp-to-edge: OpenGL LINEAR + CLAMP_TO_EDGE). */
+static inline void footprint_at(const volume *vol, vec3 x, footprint *s) {
     const double u = (x.x + vol->e.x) * vol->inv2e.x * vol->nx - 0.5;
     const double v = (x.y + vol->e.y) * vol->inv2e.y * vol->ny - 0.5;
     const double w = (x.z + vol->e.z) * vol->inv2e.z * vol->nz - 0.5;
-    int32_t i0, i1, j0, j1, k0, k1;
-    texel(u, vol->nx, &i0, &i1, fx);
-    texel(v, vol->ny, &j0, &j1, fy);
-    texel(w, vol->nz, &k0, &k1, fz);
-    const uint32_t y0 = (uint32_t)j0 * (uint32_t)vol->nx, y1 = (uint32_t)j1 * (uint32_t)vol->nx;
-    const uint32_t z0 = (uint32_t)k0 * vol->nxy, z1 = (uint32_t)k1 * vol->nxy;
-    const uint32_t x0 = (uint32_t)i0, x1 = (uint32_t)i1;
-    c[0] = x0 + y0 + z0; c[1] = x1 + y0 + z0; c[2] = x0 + y1 + z0; c[3] = x1 + y1 + z0;
-    c[4] = x0 + y0 + z1; c[5] = x1 + y0 + z1; c[6] = x0 + y1 + z1; c[7] = x1 + y1 + z1;
+    int32_t i0, j0, k0, di, dj, dk;
+    cv_texel(u, vol->nx, &i0, &di, &s->fx);
+    cv_texel(v, vol->ny, &j0, &dj, &s->fy);
+    cv_texel(w, vol->nz, &k0, &dk, &s->fz);
+    s->base = (uint32_t)i0 + (uint32_t)j0 * (uint32_t)vol->nx + (uint32_t)k0 * vol->nxy;
+    s->ox = (uint32_t)di;
+    s->oy = (uint32_t)dj * (uint32_t)vol->nx;
+    s->oz = (uint32_t)dk * vol->nxy;
+}
+
+/* Trilinear clamp(v, 0, 1) of a per-voxel array (density, light, transmittance) at s. */
+static inline double sample01(const float *v, const footprint *s) {
+    return cv_trilinear(v + s->base, s->ox, s->oy, s->oz, s->fx, s->fy, s->fz);
+}
+
+/* What a renderer does with a sample of density rho > 0 at x (acc: its running sums); 1 stops
+ * the ray. */
+typedef int (*sample_fn)(void *acc, const volume *vol, vec3 x, const footprint *s, double rho);
+
+/* The marching loop of both renderers: samples at t_m = (m + jitter) ds (m >= 0) inside the
+ * ray's intersection with the marched sub-box, in increasing t, at most max_samples of them;
+ * those with rho = 0 change nothing (alpha = 0) and are not passed on. */
+static inline void march_ray(const volume *vol, const camera *cam, vec3 d, sample_fn fn, void *acc) {
+    double t0, t1;
+    if (vol->empty || !intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) return;
+    const double ds = cam->ds, j = cam->jitter;
+    double m = ceil(t0 / ds - j);
+    if (m < 0.0) m = 0.0;
+    for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
+        double t = (m + j) * ds;
+        if (t < t0) continue; /* ceil() rounded down: at most one step */
+        if (t > t1) break;
+        count++;
+        const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
+        footprint s;
+        footprint_at(vol, x, &s);
+        const double rho = sample01(vol->rho, &s);
+        if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
+        if (fn(acc, vol, x, &s, rho)) break;
+    }
+}
+
+/* cv_render's sums: A, the opacity, and C, the sum of (1 - A) alpha l (times colour at the end). */
+typedef struct {
+    double A, C;
+    double exponent; /* ds / chord: the thesis opacity's exponent along this ray */
+} opacity_acc;
+
+static int opacity_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho) {
+    opacity_acc *a = (opacity_acc *)p;
+    (void)x;
+    double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, a->exponent);
+    double l = sample01(vol->light, s);
+    double wgt = (1.0 - a->A) * alpha;
+    a->C += wgt * l;
+    a->A += wgt;
+    return a->A >= CV_RENDER_STOP;
 }
 
 static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
-    double A = 0.0, C = 0.0; /* C: sum of (1 - A) alpha l; times colour at the end */
-    double t0, t1;
-    if (!vol->empty && intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) {
-        const double ds = cam->ds, j = cam->jitter;
-        const double exponent = ds / cv_chord(cam->h, d.x, d.y, d.z);
-        double m = ceil(t0 / ds - j);
-        if (m < 0.0) m = 0.0;
-        for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
-            double t = (m + j) * ds;
-            if (t < t0) continue; /* ceil() rounded down: at most one step */
-            if (t > t1) break;
-            count++;
-            const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
-            uint32_t c[8];
-            double fx, fy, fz;
-            corners(vol, x, c, &fx, &fy, &fz);
-            double rho = trilinear(vol->rho, c, fx, fy, fz);
-            if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
-            double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, exponent);
-            double l = trilinear(vol->light, c, fx, fy, fz);
-            double wgt = (1.0 - A) * alpha;
-            C += wgt * l;
-            A += wgt;
-            if (A >= CV_RENDER_STOP) break;
-        }
-    }
-    double T = 1.0 - A;
-    out[0] = (float)(C * cam->col[0] + T * cam->bg[0]);
-    out[1] = (float)(C * cam->col[1] + T * cam->bg[1]);
-    out[2] = (float)(C * cam->col[2] + T * cam->bg[2]);
+    opacity_acc a = {0.0, 0.0, 0.0};
+    if (!vol->empty) a.exponent = cam->ds / cv_chord(cam->h, d.x, d.y, d.z);
+    march_ray(vol, cam, d, opacity_sample, &a);
+    double T = 1.0 - a.A;
+    out[0] = (float)(a.C * cam->col[0] + T * cam->bg[0]);
+    out[1] = (float)(a.C * cam->col[1] + T * cam->bg[1]);
+    out[2] = (float)(a.C * cam->col[2] + T * cam->bg[2]);
 }
 
 static int32_t make_camera(const double *view, int32_t width, int32_t height, double box_diagonal,
@@ -334,17 +342,19 @@ static inline double source(const medium_t *md, vec3 x, vec3 d, double T, const 
     return md->albedo * (E * P + md->ambient * pow01(T, md->ao));
 }
 
-/* Trilinear (M0, M1) of the multiple-scattering volume (CV_MS_CHANNELS floats per voxel, not
- * clamped; a non-finite value reads as 0). */
-static inline void trilinear_ms(const float *v, const uint32_t c[8], double fx, double fy, double fz, double out[CV_MS_CHANNELS]) {
+/* Trilinear (M0, M1) of the multiple-scattering volume at s (CV_MS_CHANNELS floats per voxel,
+ * not clamped; a non-finite value reads as 0). */
+static inline void trilinear_ms(const float *v, const footprint *s, double out[CV_MS_CHANNELS]) {
+    const uint32_t b = s->base, ox = s->ox, oy = s->oy, oz = s->oz;
+    const uint32_t c[8] = {b, b + ox, b + oy, b + oy + ox, b + oz, b + oz + ox, b + oz + oy, b + oz + oy + ox};
     for (int q = 0; q < CV_MS_CHANNELS; q++) {
-        double s[8];
+        double t[8];
         for (int k = 0; k < 8; k++) {
             const float a = v[CV_MS_CHANNELS * (size_t)c[k] + (size_t)q];
-            s[k] = isfinite(a) ? (double)a : 0.0;
+            t[k] = isfinite(a) ? (double)a : 0.0;
         }
-        out[q] = lerp(lerp(lerp(s[0], s[1], fx), lerp(s[2], s[3], fx), fy),
-                      lerp(lerp(s[4], s[5], fx), lerp(s[6], s[7], fx), fy), fz);
+        out[q] = cv_lerp(cv_lerp(cv_lerp(t[0], t[1], s->fx), cv_lerp(t[2], t[3], s->fx), s->fy),
+                         cv_lerp(cv_lerp(t[4], t[5], s->fx), cv_lerp(t[6], t[7], s->fx), s->fy), s->fz);
     }
 }
 
@@ -401,42 +411,40 @@ static void behind(const sky_t *k, const camera *cam, const medium_t *md, vec3 d
     for (int c = 0; c < 3; c++) out[c] = k->horizon[c] + (k->zenith[c] - k->horizon[c]) * w;
 }
 
+/* cv_render_physical's sums: C, the radiance before the light colour, and Tv, the view's
+ * transmittance. */
+typedef struct {
+    const medium_t *md;
+    const float *msv;   /* the multiple-scattering volume (ms = 2), or NULL */
+    const double *msp;  /* its forward beam's constants (see source()) */
+    vec3 d;
+    double ds;
+    double Tv, C;
+} radiance_acc;
+
+static int radiance_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho) {
+    radiance_acc *a = (radiance_acc *)p;
+    double keep = exp(-a->md->sigma_t * rho * a->ds); /* 1 - alpha */
+    double T = sample01(vol->light, s);
+    double msx[CV_MS_CHANNELS + 4];
+    if (a->msv) {
+        trilinear_ms(a->msv, s, msx);
+        for (int q = 0; q < 4; q++) msx[CV_MS_CHANNELS + q] = a->msp[q];
+    }
+    a->C += a->Tv * (1.0 - keep) * source(a->md, x, a->d, T, a->msv ? msx : NULL);
+    a->Tv *= keep;
+    return a->Tv < CV_RADIANCE_STOP;
+}
+
 static void march_physical(const volume *vol, const camera *cam, const medium_t *md, const sky_t *sky, const float *msv,
                            const double *msp, vec3 d, float *out) {
-    double Tv = 1.0, C = 0.0; /* C: radiance before the light colour */
-    double t0, t1;
-    if (!vol->empty && md->sigma_t > 0.0 && intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) {
-        const double ds = cam->ds, j = cam->jitter;
-        double m = ceil(t0 / ds - j);
-        if (m < 0.0) m = 0.0;
-        for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
-            double t = (m + j) * ds;
-            if (t < t0) continue; /* ceil() rounded down: at most one step */
-            if (t > t1) break;
-            count++;
-            const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
-            uint32_t c[8];
-            double fx, fy, fz;
-            corners(vol, x, c, &fx, &fy, &fz);
-            double rho = trilinear(vol->rho, c, fx, fy, fz);
-            if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
-            double keep = exp(-md->sigma_t * rho * ds); /* 1 - alpha */
-            double T = trilinear(vol->light, c, fx, fy, fz);
-            double msx[CV_MS_CHANNELS + 4];
-            if (msv) {
-                trilinear_ms(msv, c, fx, fy, fz, msx);
-                for (int q = 0; q < 4; q++) msx[CV_MS_CHANNELS + q] = msp[q];
-            }
-            C += Tv * (1.0 - keep) * source(md, x, d, T, msv ? msx : NULL);
-            Tv *= keep;
-            if (Tv < CV_RADIANCE_STOP) break;
-        }
-    }
+    radiance_acc a = {md, msv, msp, d, cam->ds, 1.0, 0.0};
+    if (md->sigma_t > 0.0) march_ray(vol, cam, d, radiance_sample, &a);
     double bg[3];
     behind(sky, cam, md, d, bg);
-    out[0] = (float)(C * cam->col[0] + Tv * bg[0]);
-    out[1] = (float)(C * cam->col[1] + Tv * bg[1]);
-    out[2] = (float)(C * cam->col[2] + Tv * bg[2]);
+    out[0] = (float)(a.C * cam->col[0] + a.Tv * bg[0]);
+    out[1] = (float)(a.C * cam->col[1] + a.Tv * bg[1]);
+    out[2] = (float)(a.C * cam->col[2] + a.Tv * bg[2]);
 }
 
 int32_t cv_render_physical(const float *density, const float *transmittance, const float *multiscatter,
@@ -457,17 +465,17 @@ int32_t cv_render_physical_sky(const float *density, const float *transmittance,
      * octave) plus the volume's term in source(). */
     double med[CV_MEDIUM_DOUBLES];
     for (int q = 0; q < CV_MEDIUM_DOUBLES; q++) med[q] = medium[q];
-    const int ms_volume = med[8] == 2.0;
+    const int ms_volume = med[CV_MEDIUM_MS] == 2.0;
     if (ms_volume) {
         if (!multiscatter) return CV_ERR_NULL;
-        med[8] = 0.0;
+        med[CV_MEDIUM_MS] = 0.0;
     }
     medium = med;
     /* the forward beam's exponent and HG(g_b), g_b = CV_MS_BEAM_G g: light scattered forward at
      * least once and in-scattered once more is broader than HG(g) (calibrated on the path
      * tracer's slab, see README "Multiple scattering volume") */
-    const double gf = medium[6] > 0.0 ? medium[6] : 0.0, gb = CV_MS_BEAM_G * gf;
-    const double msp[4] = {1.0 - medium[5] * gf, (1.0 - gb * gb) * CV_INV_4PI, 1.0 + gb * gb, 2.0 * gb};
+    const double gf = medium[CV_MEDIUM_G] > 0.0 ? medium[CV_MEDIUM_G] : 0.0, gb = CV_MS_BEAM_G * gf;
+    const double msp[4] = {1.0 - medium[CV_MEDIUM_ALBEDO] * gf, (1.0 - gb * gb) * CV_INV_4PI, 1.0 + gb * gb, 2.0 * gb};
     volume vol;
     camera cam = {0};
     double h[3];

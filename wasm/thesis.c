@@ -17,10 +17,11 @@
 
 double cv_thesis_constant(void) { return 0.375 * (1.0 - CV_SQRT_PI_HALF); }
 
+/* The light (cv_light_make, with the shading models' bound) and |L|: a point light's distance
+ * from the grid centre, 1 for a sun. */
 typedef struct {
-    int32_t kind;
-    double lx, ly, lz; /* point: position; directional: unit vector toward the light */
-    double lnorm;      /* |L| for a point light */
+    cv_light_t l;
+    double lnorm;
 } light_t;
 
 /* eq. 2 with a clamp: B = |d| tan(min(1.5 theta, 60 deg)). theta is the angle between L and
@@ -28,19 +29,20 @@ typedef struct {
  * |L x d| / (|L||d| + L.d) (stable for all theta), and tan(3x) = (3u - u^3) / (1 - 3u^2),
  * whose denominator stays above 0.6 up to the clamp at theta / 2 = 20 deg. */
 static inline double blur(const light_t *L, double kx, double ky, double kz) {
-    if (L->kind == CV_LIGHT_DIRECTIONAL) {
+    const double lx = L->l.xyz[0], ly = L->l.xyz[1], lz = L->l.xyz[2];
+    if (L->l.kind == CV_LIGHT_DIRECTIONAL) {
         /* The limit of eq. 2 for a light at infinity: 1.5 times the distance from the axis. */
-        double p = kx * L->lx + ky * L->ly + kz * L->lz;
-        double ex = kx - p * L->lx, ey = ky - p * L->ly, ez = kz - p * L->lz;
+        double p = kx * lx + ky * ly + kz * lz;
+        double ex = kx - p * lx, ey = ky - p * ly, ez = kz - p * lz;
         return 1.5 * sqrt(ex * ex + ey * ey + ez * ez);
     }
-    double dx = L->lx - kx, dy = L->ly - ky, dz = L->lz - kz;
+    double dx = lx - kx, dy = ly - ky, dz = lz - kz;
     double dn = sqrt(dx * dx + dy * dy + dz * dz);
     if (dn == 0.0) return 0.0;
     /* L x d = K x L exactly (L x L = 0); K x L avoids cancelling two huge products. */
-    double cx = ky * L->lz - kz * L->ly, cy = kz * L->lx - kx * L->lz, cz = kx * L->ly - ky * L->lx;
+    double cx = ky * lz - kz * ly, cy = kz * lx - kx * lz, cz = kx * ly - ky * lx;
     double s = sqrt(cx * cx + cy * cy + cz * cz);
-    double den = L->lnorm * dn + (L->lx * dx + L->ly * dy + L->lz * dz);
+    double den = L->lnorm * dn + (lx * dx + ly * dy + lz * dz);
     double t;
     if (s > CV_TAN_20_DEG * den) {
         t = CV_SQRT_3;
@@ -54,26 +56,10 @@ static inline double blur(const light_t *L, double kx, double ky, double kz) {
 }
 
 static int32_t make_light(int32_t kind, double x, double y, double z, light_t *L) {
-    if (!isfinite(x) || !isfinite(y) || !isfinite(z)) return CV_ERR_LIGHT;
-    if (kind == CV_LIGHT_POINT) {
-        /* Beyond ~1e150 the squared terms overflow; such a light is a sun. */
-        if (fabs(x) > 1e150 || fabs(y) > 1e150 || fabs(z) > 1e150) return CV_ERR_LIGHT;
-        L->kind = kind;
-        L->lx = x; L->ly = y; L->lz = z;
-        L->lnorm = sqrt(x * x + y * y + z * z);
-        return CV_OK;
-    }
-    if (kind == CV_LIGHT_DIRECTIONAL) {
-        double m = fmax(fabs(x), fmax(fabs(y), fabs(z)));
-        if (!(m > 0.0)) return CV_ERR_LIGHT;
-        x /= m; y /= m; z /= m; /* rescale first so tiny or huge vectors normalise cleanly */
-        double len = sqrt(x * x + y * y + z * z);
-        L->kind = kind;
-        L->lx = x / len; L->ly = y / len; L->lz = z / len;
-        L->lnorm = 1.0;
-        return CV_OK;
-    }
-    return CV_ERR_KIND;
+    const int32_t err = cv_light_make(kind, x, y, z, CV_LIGHT_MAX_COORD, &L->l);
+    if (err) return err;
+    L->lnorm = kind == CV_LIGHT_POINT ? sqrt(x * x + y * y + z * z) : 1.0;
+    return CV_OK;
 }
 
 double cv_thesis_blur(int32_t light_kind, double lx, double ly, double lz,
@@ -150,6 +136,10 @@ static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double 
     *scale_out = scale;
 }
 
+/* The two variants of the scheme: the 2004 constants (cv_shade_thesis) and thesis-physical
+ * (cv_shade_thesis_physical, with its sigma_t). */
+typedef enum { THESIS_2004, THESIS_PHYSICAL } thesis_variant;
+
 /* Beyond the grid's faces: a key difference so large that no neighbour there is upstream. */
 #define CV_OUTSIDE ((int64_t)1 << 61)
 
@@ -163,10 +153,11 @@ static void fill_keys(cv_keys *t, int64_t *ax, int64_t *ay, int64_t *az, double 
  * without branches (past a face the difference is CV_OUTSIDE, so only neighbours inside the
  * grid can be upstream, and the centre's difference 0 never is); the upstream values are then
  * summed in increasing offset order, so every valid order gives bit-identical results. */
-static void sweep(const cv_keys *t, int slab_mode, double sigma_t_h, const float *density,
-                  const uint32_t *order, float *accum, float *avg_out) {
-    /* eq. 3's attenuation (1 - c alpha_K); thesis-physical (sigma_t_h >= 0): c = 1 and
-     * alpha_K = 1 - exp(-sigma_t rho_K h), i.e. Beer-Lambert over one voxel. */
+static void sweep(const cv_keys *t, int slab_mode, thesis_variant variant, double sigma_t_h,
+                  const float *density, const uint32_t *order, float *accum, float *avg_out) {
+    /* eq. 3's attenuation (1 - c alpha_K); thesis-physical: c = 1 and
+     * alpha_K = 1 - exp(-sigma_t rho_K h), i.e. Beer-Lambert over one voxel (sigma_t_h =
+     * sigma_t h; unused by THESIS_2004). */
     const double c = cv_thesis_constant();
     const int32_t nx = t->nx, ny = t->ny, nz = t->nz, sz = (int32_t)t->nxy;
     int32_t offset[27];
@@ -199,7 +190,7 @@ static void sweep(const cv_keys *t, int slab_mode, double sigma_t_h, const float
         }
         const double avg = cnt ? sum / (double)cnt : 1.0;
         const double alpha = (double)cv_clamp_density(density[idx]);
-        const double keep = sigma_t_h < 0.0 ? 1.0 - c * alpha : (alpha > 0.0 ? exp(-sigma_t_h * alpha) : 1.0);
+        const double keep = variant == THESIS_2004 ? 1.0 - c * alpha : (alpha > 0.0 ? exp(-sigma_t_h * alpha) : 1.0);
         accum[idx] = (float)(keep * avg);
         avg_out[idx] = (float)avg;
     }
@@ -208,11 +199,11 @@ static void sweep(const cv_keys *t, int slab_mode, double sigma_t_h, const float
 #undef CV_ROW_BITS
 #undef CV_BIT
 
-/* Both thesis variants: sigma_t < 0 selects the 2004 constants. */
+/* Both thesis variants (sigma_t: thesis-physical's, unused by THESIS_2004). */
 static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
-                            const double *spacing, int32_t light_kind, double lx, double ly, double lz, double sigma_t,
-                            int32_t order, float *transmittance, float *intensity, void *work,
-                            size_t work_bytes) {
+                            const double *spacing, int32_t light_kind, double lx, double ly, double lz,
+                            thesis_variant variant, double sigma_t, int32_t order, float *transmittance,
+                            float *intensity, void *work, size_t work_bytes) {
     const uint32_t n = cv_voxel_count(nx, ny, nz);
     if (!n) return CV_ERR_DIMS;
     if (!density || !transmittance || !intensity || !work) return CV_ERR_NULL;
@@ -241,7 +232,7 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
     if (order == CV_ORDER_SLAB) {
         /* Planes perpendicular to the direction toward the light (from the grid centre for a
          * point light; +z when the light sits exactly at the centre), one voxel thick. */
-        double wx = L.lx, wy = L.ly, wz = L.lz;
+        double wx = L.l.xyz[0], wy = L.l.xyz[1], wz = L.l.xyz[2];
         if (light_kind == CV_LIGHT_POINT) {
             if (L.lnorm > 0.0) { wx /= L.lnorm; wy /= L.lnorm; wz /= L.lnorm; }
             else { wx = 0.0; wy = 0.0; wz = 1.0; }
@@ -257,7 +248,7 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
         t.nslabs = (uint32_t)(ns < cap ? ns : cap);
         cv_order_slab(&t, ord, counts);
     } else {
-        fill_keys(&t, ax, ay, az, L.lx, L.ly, L.lz, light_kind, &scale);
+        fill_keys(&t, ax, ay, az, L.l.xyz[0], L.l.xyz[1], L.l.xyz[2], light_kind, &scale);
         /* The output buffers are free until the sweep: they hold the sort's scratch. */
         if (order == CV_ORDER_QUICK)
             cv_order_quick(&t, ord, (uint32_t *)transmittance, (uint32_t *)intensity);
@@ -268,8 +259,8 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
     /* accum lives in transmittance[], alpha_avg in intensity[] until the final pass. */
     /* thesis-physical: Beer-Lambert over one voxel along the light (from the grid centre for a
      * point light): h for cubic voxels. */
-    sweep(&t, order == CV_ORDER_SLAB, sigma_t < 0.0 ? -1.0 : sigma_t * cv_chord(hs, L.lx, L.ly, L.lz), density,
-          ord, transmittance, intensity);
+    const double sigma_t_h = variant == THESIS_PHYSICAL ? sigma_t * cv_chord(hs, L.l.xyz[0], L.l.xyz[1], L.l.xyz[2]) : 0.0;
+    sweep(&t, order == CV_ORDER_SLAB, variant, sigma_t_h, density, ord, transmittance, intensity);
 
     uint32_t idx = 0;
     for (int32_t k = 0; k < nz; k++) {
@@ -292,8 +283,8 @@ static int32_t shade_thesis(const float *density, int32_t nx, int32_t ny, int32_
 int32_t cv_shade_thesis(const float *density, int32_t nx, int32_t ny, int32_t nz,
                         const double *spacing, int32_t light_kind, double lx, double ly, double lz, int32_t order,
                         float *transmittance, float *intensity, void *work, size_t work_bytes) {
-    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, -1.0, order, transmittance,
-                        intensity, work, work_bytes);
+    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, THESIS_2004, 0.0, order,
+                        transmittance, intensity, work, work_bytes);
 }
 
 int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, int32_t nz,
@@ -301,6 +292,6 @@ int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, i
                                  double sigma_t, int32_t order, float *transmittance,
                                  float *intensity, void *work, size_t work_bytes) {
     if (!(sigma_t >= 0.0 && sigma_t <= 1e6)) return CV_ERR_PARAM;
-    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, sigma_t, order, transmittance,
-                        intensity, work, work_bytes);
+    return shade_thesis(density, nx, ny, nz, spacing, light_kind, lx, ly, lz, THESIS_PHYSICAL, sigma_t, order,
+                        transmittance, intensity, work, work_bytes);
 }

@@ -1,7 +1,7 @@
 // The JS face of the C core: one method per export of cloudview.wasm, taking and returning
 // typed arrays. Memory inside the wasm heap is taken with cv_sbrk for the duration of a
 // call and given back afterwards (last in, first out), as meshoptimizer's JS glue does.
-import type { CoreExports } from './wasm.js';
+import { readCString, type CoreExports } from './wasm.js';
 
 export type LightKind = 'point' | 'directional';
 export type Order = 'quick' | 'radix' | 'slab';
@@ -25,24 +25,35 @@ export const ORDERS: readonly Order[] = ['quick', 'radix', 'slab'];
 const ORDER_CODE: Record<Order, number> = { quick: 0, radix: 1, slab: 2 };
 const LIGHT_CODE: Record<LightKind, number> = { point: 0, directional: 1 };
 
-const ERRORS: Record<number, string> = {
-  [-1]: 'CV_ERR_NULL: a required buffer is missing',
-  [-2]: 'CV_ERR_DIMS: a dimension is < 1 or the grid has more than 2^32 voxels',
-  [-3]: 'CV_ERR_LIGHT: the light position or direction is not finite, or the direction is zero',
-  [-4]: 'CV_ERR_ORDER: unknown order',
-  [-5]: 'CV_ERR_KIND: unknown light kind',
-  [-6]: 'CV_ERR_WORK: work buffer too small',
-  [-9]: 'CV_ERR_PARAM: a model parameter (sigma_t, step, ...) is not finite or out of range',
-  [-10]: 'CV_ERR_SPACING: a voxel spacing is not finite and > 0, or two axes differ by more than 1e6',
-  [-7]: 'CV_ERR_VIEW: a view value is not finite or out of range (eye = target, up parallel to the view, fov, slices, jitter, colours)',
-  [-8]: 'CV_ERR_IMAGE: width or height < 1, or more than 2^26 pixels',
-  [-16]: 'CV_ERR_MEDIUM: a medium value is not finite or out of range (sigma_t, albedo, g, power, ms, octaves, a/b/c, ambient, occlusion)',
-};
+/**
+ * The core's error codes: the one enum of wasm/cloudview.h, mirrored here once. What each one
+ * means is the core's own text, cv_error_name.
+ */
+export const CV_ERR = {
+  NULL: -1, DIMS: -2, LIGHT: -3, ORDER: -4, KIND: -5, WORK: -6, VIEW: -7, IMAGE: -8, PARAM: -9, SPACING: -10, MEDIUM: -16,
+} as const;
+
+/** cv_error_name of every code in CV_ERR ("CV_ERR_X: meaning"), read from the first Core made. */
+const ERROR_NAMES = new Map<number, string>();
+
+function readErrorNames(x: CoreExports): void {
+  if (ERROR_NAMES.size) return;
+  for (const code of Object.values(CV_ERR)) ERROR_NAMES.set(code, readCString(x.memory, x.cv_error_name(code)));
+}
+
+/** The core's name and meaning of a code; before any Core is made (mediumArray, lightCode on
+ * their own), the bare name from CV_ERR. */
+function errorName(code: number): string {
+  const known = ERROR_NAMES.get(code);
+  if (known) return known;
+  const key = (Object.keys(CV_ERR) as (keyof typeof CV_ERR)[]).find((k) => CV_ERR[k] === code);
+  return key ? `CV_ERR_${key}` : `error ${code}`;
+}
 
 /** An error code returned by the core, with its name and meaning (and what was wrong, when known). */
 export class CoreError extends Error {
   constructor(readonly fn: string, readonly code: number, detail?: string) {
-    super(`${fn}: ${ERRORS[code] ?? `error ${code}`}${detail ? ` (${detail})` : ''}`);
+    super(`${fn}: ${errorName(code)}${detail ? ` (${detail})` : ''}`);
     this.name = 'CoreError';
   }
 }
@@ -55,7 +66,7 @@ export class CoreError extends Error {
 export function lightCode(fn: string, light: Light): number {
   const kind: unknown = light?.kind;
   if (typeof kind === 'string' && Object.hasOwn(LIGHT_CODE, kind)) return LIGHT_CODE[kind as LightKind];
-  throw new CoreError(fn, -5, `got ${typeof kind === 'string' ? `'${kind}'` : String(kind)}; accepted: ${Object.keys(LIGHT_CODE).map((k) => `'${k}'`).join(', ')}`);
+  throw new CoreError(fn, CV_ERR.KIND, `got ${typeof kind === 'string' ? `'${kind}'` : String(kind)}; accepted: ${Object.keys(LIGHT_CODE).map((k) => `'${k}'`).join(', ')}`);
 }
 
 export interface ShadeResult {
@@ -68,7 +79,9 @@ export interface ShadeResult {
 }
 
 export class Core {
-  constructor(readonly exports: CoreExports) {}
+  constructor(readonly exports: CoreExports) {
+    readErrorNames(exports);
+  }
 
   /** Runs fn with `bytes` of wasm heap; the heap is given back afterwards, even on throw. */
   private withHeap<T>(bytes: number, fn: (ptr: number) => T): T {
@@ -86,7 +99,7 @@ export class Core {
   /** Writes spacing at the 8-aligned address at or after `at`; returns its pointer, or 0 (NULL) for cubic voxels. */
   private spacingAt(at: number, spacing: Spacing | undefined): number {
     if (!spacing) return 0;
-    if (spacing.length !== 3) throw new CoreError('spacing', -10);
+    if (spacing.length !== 3) throw new CoreError('spacing', CV_ERR.SPACING);
     const p = (at + 7) & ~7;
     new Float64Array(this.exports.memory.buffer, p, 3).set(spacing);
     return p;
@@ -136,11 +149,11 @@ export class Core {
     call: (args: [number, number, number, number, number, number, number, number, number, number, number, number, number, number]) => number): ShadeResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError(fn, -2);
+    if (!n) throw new CoreError(fn, CV_ERR.DIMS);
     if (density.length !== n) {
       throw new Error(`${fn}: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
-    if (!(order in ORDER_CODE)) throw new CoreError(fn, -4);
+    if (!(order in ORDER_CODE)) throw new CoreError(fn, CV_ERR.ORDER);
     const kind = lightCode(fn, light);
     const work = this.thesisWorkBytes(nx, ny, nz);
     const bytes4 = (n * 4 + 15) & ~15;
@@ -196,16 +209,15 @@ export class Core {
     view: RenderView, width: number, height: number, spacing?: Spacing): RenderResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_render', -2);
+    if (!n) throw new CoreError('cv_render', CV_ERR.DIMS);
     if (density.length !== n || light.length !== n) {
       throw new Error(`cv_render: density and light need ${n} values for dims ${nx}x${ny}x${nz}, have ${density.length} and ${light.length}`);
     }
     if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1 ||
       width * height > RENDER_MAX_PIXELS) {
-      throw new CoreError('cv_render', -8);
+      throw new CoreError('cv_render', CV_ERR.IMAGE);
     }
-    const values = renderViewArray(view);
-    if (values.length !== VIEW_DOUBLES) throw new CoreError('cv_render', -7);
+    const values = renderViewArray(view, 'cv_render');
     const bytes4 = (n * 4 + 15) & ~15;
     const viewBytes = VIEW_DOUBLES * 8 + 8;
     const pixels = width * height;
@@ -239,20 +251,19 @@ export class Core {
     multiscatter?: Float32Array, sky?: Sky): RenderResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_render_physical', -2);
+    if (!n) throw new CoreError('cv_render_physical', CV_ERR.DIMS);
     if (density.length !== n || transmittance.length !== n) {
       throw new Error(`cv_render_physical: density and transmittance need ${n} values for dims ${nx}x${ny}x${nz}, have ${density.length} and ${transmittance.length}`);
     }
     if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1 ||
       width * height > RENDER_MAX_PIXELS) {
-      throw new CoreError('cv_render_physical', -8);
+      throw new CoreError('cv_render_physical', CV_ERR.IMAGE);
     }
-    const values = renderViewArray(view);
-    if (values.length !== VIEW_DOUBLES) throw new CoreError('cv_render_physical', -7);
+    const values = renderViewArray(view, 'cv_render_physical');
     const med = mediumArray(medium, 'cv_render_physical');
     // ms 'volume': the multiple-scattering volume (shadeMultiscatter), two floats per voxel.
-    const msVol = med[8] === 2 ? multiscatter : undefined;
-    if (med[8] === 2 && (!msVol || msVol.length !== MS_CHANNELS * n)) {
+    const msVol = med[MEDIUM.MS] === 2 ? multiscatter : undefined;
+    if (med[MEDIUM.MS] === 2 && (!msVol || msVol.length !== MS_CHANNELS * n)) {
       throw new Error(`cv_render_physical: ms 'volume' needs the multiscatter volume, ${MS_CHANNELS * n} values for dims ${nx}x${ny}x${nz}, have ${msVol?.length ?? 0}`);
     }
     const bytes4 = (n * 4 + 15) & ~15;
@@ -300,7 +311,7 @@ export class Core {
   buildBricks(density: Float32Array, dims: readonly [number, number, number]): BricksResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_build_bricks', -2);
+    if (!n) throw new CoreError('cv_build_bricks', CV_ERR.DIMS);
     if (density.length !== n) {
       throw new Error(`cv_build_bricks: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
@@ -329,7 +340,7 @@ export class Core {
     stepH: number, options: ExactOptions = {}): ExactResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_shade_exact', -2);
+    if (!n) throw new CoreError('cv_shade_exact', CV_ERR.DIMS);
     if (density.length !== n) {
       throw new Error(`cv_shade_exact: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
@@ -376,35 +387,32 @@ export class Core {
    * the light (a point light: up to L; a sun: to the box exit), propagated through the grid in
    * one O(n) sweep away from the light (slabs across the light direction, bilinear between
    * voxel centres, trapezoid rule along the ray). sigmaT is per unit density per world unit,
-   * in [0, 1e6]. options.bricks (from buildBricks) is accepted and, by this model, ignored.
-   * peakBytes counts the wasm heap the call uses: density, transmittance and work.
+   * in [0, 1e6]. peakBytes counts the wasm heap the call uses: density, transmittance and work.
    */
   shadePhysical(density: Float32Array, dims: readonly [number, number, number], light: Light, sigmaT: number,
     options: PhysicalOptions = {}): PhysicalResult {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_shade_physical', -2);
+    if (!n) throw new CoreError('cv_shade_physical', CV_ERR.DIMS);
     if (density.length !== n) {
       throw new Error(`cv_shade_physical: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
     const kind = lightCode('cv_shade_physical', light);
-    const { bricks, spacing } = options;
+    const { spacing } = options;
     const work = this.physicalWorkBytes(nx, ny, nz);
     const bytes4 = (n * 4 + 15) & ~15;
     const bytesW = (work + 15) & ~15;
-    const bytesB = bricks ? (bricks.length + 15) & ~15 : 0;
-    return this.withHeap(2 * bytes4 + bytesW + bytesB + 16 + SPACING_BYTES, (ptr) => {
-      const pDensity = ptr, pT = ptr + bytes4, pWork = pT + bytes4, pBricks = pWork + bytesW;
-      const pSpacing = this.spacingAt(pBricks + bytesB, spacing);
+    return this.withHeap(2 * bytes4 + bytesW + 16 + SPACING_BYTES, (ptr) => {
+      const pDensity = ptr, pT = ptr + bytes4, pWork = pT + bytes4;
+      const pSpacing = this.spacingAt(pWork + bytesW, spacing);
       this.f32(pDensity, n).set(density);
-      if (bricks) new Uint8Array(this.exports.memory.buffer, pBricks, bricks.length).set(bricks);
       const [lx, ly, lz] = light.xyz;
       const t0 = performance.now();
       const err = this.exports.cv_shade_physical(pDensity, nx, ny, nz, pSpacing, kind, lx, ly, lz,
-        sigmaT, bricks ? pBricks : 0, pT, work ? pWork : 0, work);
+        sigmaT, pT, work ? pWork : 0, work);
       const ms = performance.now() - t0;
       if (err) throw new CoreError('cv_shade_physical', err);
-      return { transmittance: this.f32(pT, n).slice(), ms, peakBytes: 2 * bytes4 + bytesW + bytesB };
+      return { transmittance: this.f32(pT, n).slice(), ms, peakBytes: 2 * bytes4 + bytesW };
     });
   }
 
@@ -429,7 +437,7 @@ export class Core {
     const fn = 'cv_shade_multiscatter';
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError(fn, -2);
+    if (!n) throw new CoreError(fn, CV_ERR.DIMS);
     if (density.length !== n || transmittance.length !== n) {
       throw new Error(`${fn}: density and transmittance need ${n} values for dims ${nx}x${ny}x${nz}, have ${density.length} and ${transmittance.length}`);
     }
@@ -437,7 +445,7 @@ export class Core {
     const level = options.level ?? (n > 96 ** 3 ? 1 : 0);
     const cycles = options.cycles ?? MULTISCATTER_CYCLES;
     const work = this.multiscatterWorkBytes(nx, ny, nz, level);
-    if (!work) throw new CoreError(fn, -9);
+    if (!work) throw new CoreError(fn, CV_ERR.PARAM);
     const bytes4 = (n * 4 + 15) & ~15;
     const bytesW = (work + 15) & ~15;
     const statsBytes = MULTISCATTER_STATS * 8;
@@ -473,7 +481,7 @@ export class Core {
   pathtraceMajorants(density: Float32Array, dims: readonly [number, number, number]): Float32Array {
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError('cv_pathtrace_majorants', -2);
+    if (!n) throw new CoreError('cv_pathtrace_majorants', CV_ERR.DIMS);
     if (density.length !== n) {
       throw new Error(`cv_pathtrace_majorants: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     }
@@ -502,17 +510,17 @@ export class Core {
     const fn = 'cv_render_pathtrace';
     const [nx, ny, nz] = dims;
     const n = this.voxelCount(nx, ny, nz);
-    if (!n) throw new CoreError(fn, -2);
+    if (!n) throw new CoreError(fn, CV_ERR.DIMS);
     if (density.length !== n) throw new Error(`${fn}: density has ${density.length} values, dims ${nx}x${ny}x${nz} need ${n}`);
     if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1 ||
       width * height > RENDER_MAX_PIXELS) {
-      throw new CoreError(fn, -8);
+      throw new CoreError(fn, CV_ERR.IMAGE);
     }
     const spp = options.spp ?? PATHTRACE_DEFAULTS.spp, sppBegin = options.sppBegin ?? 0;
     const seed = options.seed ?? PATHTRACE_DEFAULTS.seed, maxDepth = options.maxDepth ?? PATHTRACE_DEFAULTS.maxDepth;
     const u32 = (x: number) => Number.isInteger(x) && x >= 0 && x <= 0xffffffff;
     if (!u32(spp) || !u32(sppBegin) || !u32(seed) || !Number.isInteger(maxDepth) || maxDepth < 0 || maxDepth > 0x7fffffff) {
-      throw new CoreError(fn, -9);
+      throw new CoreError(fn, CV_ERR.PARAM);
     }
     const [x0, y0, x1, y1] = options.tile ?? [0, 0, width, height];
     const pixels = width * height;
@@ -523,8 +531,7 @@ export class Core {
     if (options.majorants && options.majorants.length !== nb) {
       throw new Error(`${fn}: majorants has ${options.majorants.length} values, dims ${nx}x${ny}x${nz} need ${nb}`);
     }
-    const values = renderViewArray(view);
-    if (values.length !== VIEW_DOUBLES) throw new CoreError(fn, -7);
+    const values = renderViewArray(view, fn);
     const med = mediumArray(medium, fn);
     const bytes4 = (n * 4 + 15) & ~15, bytesM = (nb * 4 + 15) & ~15, bytesI = (pixels * 12 + 15) & ~15;
     const fixed = (VIEW_DOUBLES + MEDIUM_DOUBLES + PATHTRACE_STATS) * 8 + 8;
@@ -575,7 +582,7 @@ export class Core {
     const fn = 'cv_pathtrace_slab';
     if (!Number.isInteger(photons) || photons < 1 || photons > 0xffffffff || !Number.isInteger(seed) || seed < 0 ||
       seed > 0xffffffff || !Number.isInteger(maxDepth) || maxDepth < 0 || maxDepth > 0x7fffffff) {
-      throw new CoreError(fn, -9);
+      throw new CoreError(fn, CV_ERR.PARAM);
     }
     return this.withHeap(PATHTRACE_SLAB_OUT * 8 + 8, (ptr) => {
       const p = (ptr + 7) & ~7;
@@ -592,6 +599,10 @@ export class Core {
 
 /** Doubles in cv_render's view array (CV_VIEW_DOUBLES). */
 export const VIEW_DOUBLES = 19;
+/** Offsets into the view array (CV_VIEW_* in wasm/cloudview.h; vectors take 3 doubles). */
+export const VIEW = {
+  EYE: 0, TARGET: 3, UP: 6, FOV: 9, SLICES: 10, JITTER: 11, COLOR: 12, INTENSITY: 15, BACKGROUND: 16,
+} as const;
 /** Most pixels cv_render draws in one call (CV_RENDER_MAX_PIXELS). */
 export const RENDER_MAX_PIXELS = 2 ** 26;
 /** Most slices per box diagonal (CV_RENDER_MAX_SLICES). */
@@ -655,14 +666,25 @@ export interface RenderResult {
   ms: number;
 }
 
-/** The view array cv_render takes (layout in wasm/cloudview.h), defaults filled in. */
-export function renderViewArray(view: RenderView): Float64Array {
+/** The view array cv_render takes (layout in wasm/cloudview.h, offsets VIEW), defaults filled
+ * in; a vector that is not 3 numbers is CV_ERR_VIEW (fn names the caller in the error). */
+export function renderViewArray(view: RenderView, fn = 'renderViewArray'): Float64Array {
   const d = RENDER_DEFAULTS;
-  return Float64Array.from([
-    ...view.eye, ...view.target, ...(view.up ?? d.up), view.fovDeg ?? d.fovDeg, view.slices ?? d.slices,
-    view.jitter ?? d.jitter, ...(view.lightColor ?? d.lightColor), view.lightIntensity ?? d.lightIntensity,
-    ...(view.background ?? d.background),
-  ]);
+  const a = new Float64Array(VIEW_DOUBLES);
+  const vec = (at: number, v: readonly number[]) => {
+    if (v.length !== 3) throw new CoreError(fn, CV_ERR.VIEW);
+    a.set(v, at);
+  };
+  vec(VIEW.EYE, view.eye);
+  vec(VIEW.TARGET, view.target);
+  vec(VIEW.UP, view.up ?? d.up);
+  a[VIEW.FOV] = view.fovDeg ?? d.fovDeg;
+  a[VIEW.SLICES] = view.slices ?? d.slices;
+  a[VIEW.JITTER] = view.jitter ?? d.jitter;
+  vec(VIEW.COLOR, view.lightColor ?? d.lightColor);
+  a[VIEW.INTENSITY] = view.lightIntensity ?? d.lightIntensity;
+  vec(VIEW.BACKGROUND, view.background ?? d.background);
+  return a;
 }
 
 /**
@@ -685,6 +707,11 @@ export function quantize8(values: Float32Array): Float32Array {
 
 /** Doubles in cv_render_physical's medium array (CV_MEDIUM_DOUBLES). */
 export const MEDIUM_DOUBLES = 15;
+/** Offsets into the medium array (CV_MEDIUM_* in wasm/cloudview.h; LIGHT takes 3 doubles). */
+export const MEDIUM = {
+  KIND: 0, LIGHT: 1, SIGMA_T: 4, ALBEDO: 5, G: 6, POWER: 7, MS: 8, OCTAVES: 9, OCTAVE_A: 10, OCTAVE_B: 11, OCTAVE_C: 12,
+  AMBIENT: 13, AO: 14,
+} as const;
 /** Most multiple-scattering octaves (CV_MEDIUM_MAX_OCTAVES). */
 export const MEDIUM_MAX_OCTAVES = 8;
 /** A point light's irradiance is I / max(r^2, this) (CV_MEDIUM_MIN_R2). */
@@ -747,15 +774,28 @@ export function fullMedium(m: Medium): FullMedium {
   };
 }
 
-/** The medium array cv_render_physical takes (layout in wasm/cloudview.h), defaults filled in;
- * fn names the caller in its errors. */
+/** The medium array cv_render_physical takes (layout in wasm/cloudview.h, offsets MEDIUM),
+ * defaults filled in; fn names the caller in its errors. The light's xyz is read as the models
+ * read it (a missing coordinate is NaN: CV_ERR_LIGHT from the core). */
 export function mediumArray(medium: Medium, fn = 'mediumArray'): Float64Array {
   const m = fullMedium(medium);
   const point = m.light.kind === 'point';
-  return Float64Array.from([
-    lightCode(fn, m.light), ...m.light.xyz, m.sigmaT, m.albedo, m.g, point ? m.intensity : m.irradiance,
-    m.ms === 'volume' ? 2 : m.ms ? 1 : 0, m.octaves, m.octaveA, m.octaveB, m.octaveC, m.ambient, m.ambientOcclusion,
-  ]);
+  const a = new Float64Array(MEDIUM_DOUBLES);
+  a[MEDIUM.KIND] = lightCode(fn, m.light);
+  const [lx, ly, lz] = m.light.xyz;
+  a[MEDIUM.LIGHT] = lx; a[MEDIUM.LIGHT + 1] = ly; a[MEDIUM.LIGHT + 2] = lz;
+  a[MEDIUM.SIGMA_T] = m.sigmaT;
+  a[MEDIUM.ALBEDO] = m.albedo;
+  a[MEDIUM.G] = m.g;
+  a[MEDIUM.POWER] = point ? m.intensity : m.irradiance;
+  a[MEDIUM.MS] = m.ms === 'volume' ? 2 : m.ms ? 1 : 0;
+  a[MEDIUM.OCTAVES] = m.octaves;
+  a[MEDIUM.OCTAVE_A] = m.octaveA;
+  a[MEDIUM.OCTAVE_B] = m.octaveB;
+  a[MEDIUM.OCTAVE_C] = m.octaveC;
+  a[MEDIUM.AMBIENT] = m.ambient;
+  a[MEDIUM.AO] = m.ambientOcclusion;
+  return a;
 }
 
 /** Per-octave constants, as the C core and the shader use them: weight b^i, exponent c^i, and
@@ -801,8 +841,6 @@ export interface ExactResult {
 // --- physical model: types ------------------------------------------------------------------
 
 export interface PhysicalOptions {
-  /** Bricks from buildBricks for the same grid; accepted, not used by this model. */
-  bricks?: Uint8Array;
   /** Relative voxel size per axis; omitted: cubic voxels. */
   spacing?: Spacing;
 }

@@ -6,7 +6,7 @@
 // taken for the output, and the output is copied out. Heap is taken with cv_sbrk and given
 // back afterwards, last in first out, as Core does. Failures are CodecErrors naming the codec
 // and the decoder's own error name (cv_*_error_name).
-import type { CoreExports } from './wasm.js';
+import { readCString, type CoreExports } from './wasm.js';
 
 export type CodecName = 'zstd' | 'lz4' | 'blosc';
 
@@ -176,10 +176,7 @@ export class Codecs {
   private failure(codec: CodecName, code: bigint, where?: string): CodecError {
     const x = this.exports;
     const ptr = codec === 'zstd' ? x.cv_zstd_error_name(code) : codec === 'lz4' ? x.cv_lz4_error_name(code) : x.cv_blosc_error_name(code);
-    const mem = new Uint8Array(x.memory.buffer);
-    let end = ptr >>> 0;
-    while (end < mem.length && mem[end] !== 0 && end - ptr < 200) end++;
-    const name = new TextDecoder().decode(mem.subarray(ptr >>> 0, end)).replace(/^[a-z0-9]+: /, '');
+    const name = readCString(x.memory, ptr, 200).replace(/^[a-z0-9]+: /, '');
     return new CodecError(codec, `${where ? `${where}: ` : ''}${name} (decoder error ${code})`);
   }
 }

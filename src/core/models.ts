@@ -13,7 +13,7 @@ export interface ModelOptions {
   sigmaT: number;
   /** exact: march step in voxels. */
   stepH: number;
-  /** Empty-space bricks (Core.buildBricks), built once per grid and reused. */
+  /** exact: empty-space bricks (Core.buildBricks), built once per grid and reused (built here when omitted). */
   bricks?: Uint8Array;
   /** Relative voxel size per axis (true proportions); omitted: cubic voxels. */
   spacing?: Spacing;
@@ -53,7 +53,7 @@ export function shadeModel(core: Core, model: Model, density: Float32Array, dims
       return { transmittance: r.transmittance, intensity: r.intensity, ms: r.ms, peakBytes: r.peakBytes };
     }
     case 'physical': {
-      const r = core.shadePhysical(density, dims, effectiveLight(model, light), o.sigmaT, { bricks: o.bricks, spacing: o.spacing });
+      const r = core.shadePhysical(density, dims, effectiveLight(model, light), o.sigmaT, { spacing: o.spacing });
       return { transmittance: r.transmittance, intensity: null, ms: r.ms, peakBytes: r.peakBytes };
     }
     case 'exact': {

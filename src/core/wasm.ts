@@ -6,6 +6,8 @@ export interface CoreExports {
   memory: WebAssembly.Memory;
   cv_sbrk(delta: number): number;
   cv_voxel_count(nx: number, ny: number, nz: number): number;
+  /** "CV_ERR_X: meaning" for an error code (a pointer to a NUL-terminated static string). */
+  cv_error_name(code: number): number;
   cv_sanitize(density: number, n: number, replaced: number, clamped: number): number;
   cv_thesis_work_bytes(nx: number, ny: number, nz: number): number;
   cv_shade_thesis(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
@@ -35,7 +37,7 @@ export interface CoreExports {
   // physical model: O(n) transmittance sweep (physical.c)
   cv_physical_work_bytes(nx: number, ny: number, nz: number): number;
   cv_shade_physical(density: number, nx: number, ny: number, nz: number, spacing: number, lightKind: number,
-    lx: number, ly: number, lz: number, sigmaT: number, bricks: number, transmittance: number,
+    lx: number, ly: number, lz: number, sigmaT: number, transmittance: number,
     work: number, workBytes: number): number;
   // multiple scattering volume (multiscatter.c)
   cv_multiscatter_work_bytes(nx: number, ny: number, nz: number, level: number): number;
@@ -64,6 +66,15 @@ export interface CoreExports {
   cv_blosc_decompress(src: number, n: number, dst: number, cap: number, work: number, workBytes: number): bigint;
   cv_blosc_error_name(code: bigint): number;
   cv_bitunshuffle(src: number, dst: number, n: number, typesize: number): number;
+}
+
+/** The NUL-terminated string at ptr in the module's memory (at most max bytes; UTF-8). */
+export function readCString(memory: WebAssembly.Memory, ptr: number, max = 400): string {
+  const mem = new Uint8Array(memory.buffer);
+  const start = ptr >>> 0;
+  let end = start;
+  while (end < mem.length && mem[end] !== 0 && end - start < max) end++;
+  return new TextDecoder().decode(mem.subarray(start, end));
 }
 
 export async function instantiateCore(bytes: BufferSource): Promise<CoreExports> {

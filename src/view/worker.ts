@@ -160,9 +160,10 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
   }
   const copy = density.slice();
   const { replaced } = c.sanitize(copy);
-  // Bricks (empty space) depend on the densities only: built once per transfer function.
+  // Bricks (empty space) depend on the densities only: built once per transfer function, for
+  // the one model that skips them (exact).
   const bricksKey = half ? 'halfBricks' : 'fullBricks';
-  if (m.model !== 'thesis' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
+  if (m.model === 'exact' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
   const light = lightFor(m, field.info.time);
   const r = shadeModel(c, m.model, copy, dims, light, { order: m.order, sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
   // ms 'volume': the multiple-scattering volume, computed with the light (wasm/multiscatter.c).

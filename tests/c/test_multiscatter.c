@@ -425,7 +425,7 @@ static void test_pathtrace(void) {
     for (size_t c = 0; c < n; c++) rho[c] = 1;
     const size_t pw = cv_physical_work_bytes(nx, ny, nz);
     void *w = malloc(pw + 16);
-    cv_shade_physical(rho, nx, ny, nz, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sig, NULL, T, w, pw);
+    cv_shade_physical(rho, nx, ny, nz, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sig, T, w, pw);
     free(w);
     ms_run r = run_ms(rho, T, nx, ny, nz, NULL, CV_LIGHT_DIRECTIONAL, 0, 0, 1, sig, alb, g, 0, 8);
     for (int v = 0; v < 2; v++) {

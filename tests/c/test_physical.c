@@ -52,7 +52,7 @@ static uint32_t at(const grid *g, int i, int j, int k) {
 static double centre(int i, int n, double h) { return ((double)i + 0.5) * h - (double)n * h * 0.5; }
 
 static int shade(grid *g, int kind, double x, double y, double z, double sigma) {
-    return cv_shade_physical(g->rho, g->n[0], g->n[1], g->n[2], NULL, kind, x, y, z, sigma, NULL, g->T,
+    return cv_shade_physical(g->rho, g->n[0], g->n[1], g->n[2], NULL, kind, x, y, z, sigma, g->T,
                              g->work, g->work_bytes);
 }
 
@@ -197,12 +197,12 @@ static void test_errors(void) {
     CHECK(shade(&g, PT, 0, 0, 5, INFINITY) == CV_ERR_PARAM, "Inf sigma_t");
     CHECK(shade(&g, SUN, 0, 0, 5, 1e6 * (1 + 1e-15)) == CV_ERR_PARAM, "sigma_t above 1e6");
     CHECK(g.work_bytes > 0, "5x4x3 needs work (%zu)", g.work_bytes);
-    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, NULL, g.T, g.work, g.work_bytes - 1) == CV_ERR_WORK, "small work");
-    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, NULL, g.T, NULL, g.work_bytes) == CV_ERR_NULL, "null work");
-    CHECK(cv_shade_physical(NULL, 5, 4, 3, NULL, PT, 0, 0, 5, 1, NULL, g.T, g.work, g.work_bytes) == CV_ERR_NULL, "null density");
-    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, NULL, NULL, g.work, g.work_bytes) == CV_ERR_NULL, "null output");
-    CHECK(cv_shade_physical(g.rho, 5, 0, 3, NULL, PT, 0, 0, 5, 1, NULL, g.T, g.work, g.work_bytes) == CV_ERR_DIMS, "zero dim");
-    CHECK(cv_shade_physical(g.rho, 65536, 65536, 1, NULL, PT, 0, 0, 5, 1, NULL, g.T, g.work, g.work_bytes) == CV_ERR_DIMS, "2^32 voxels");
+    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, g.T, g.work, g.work_bytes - 1) == CV_ERR_WORK, "small work");
+    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, g.T, NULL, g.work_bytes) == CV_ERR_NULL, "null work");
+    CHECK(cv_shade_physical(NULL, 5, 4, 3, NULL, PT, 0, 0, 5, 1, g.T, g.work, g.work_bytes) == CV_ERR_NULL, "null density");
+    CHECK(cv_shade_physical(g.rho, 5, 4, 3, NULL, PT, 0, 0, 5, 1, NULL, g.work, g.work_bytes) == CV_ERR_NULL, "null output");
+    CHECK(cv_shade_physical(g.rho, 5, 0, 3, NULL, PT, 0, 0, 5, 1, g.T, g.work, g.work_bytes) == CV_ERR_DIMS, "zero dim");
+    CHECK(cv_shade_physical(g.rho, 65536, 65536, 1, NULL, PT, 0, 0, 5, 1, g.T, g.work, g.work_bytes) == CV_ERR_DIMS, "2^32 voxels");
     int untouched = 1;
     for (uint32_t q = 0; q < g.count; q++) untouched &= g.T[q] == 7.0f;
     CHECK(untouched, "nothing written on error");

@@ -41,7 +41,7 @@ static void homogeneous(const int n[3], const double s[3], int kind, const doubl
     if (physical) {
         size_t wb = cv_physical_work_bytes(n[0], n[1], n[2]);
         void *work = malloc(wb ? wb : 1);
-        err = cv_shade_physical(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, NULL, T, work, wb);
+        err = cv_shade_physical(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, T, work, wb);
         free(work);
     } else {
         err = cv_shade_exact(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, 0.25, NULL, NULL, 0, T);
@@ -97,7 +97,7 @@ static double physical_vs_exact(const int n[3], const double s[3], int kind, con
     float *rho = blob(n, s), *Tp = malloc(sizeof(float) * (size_t)nv), *Te = malloc(sizeof(float) * (size_t)nv);
     size_t wb = cv_physical_work_bytes(n[0], n[1], n[2]);
     void *work = malloc(wb ? wb : 1);
-    int e1 = cv_shade_physical(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, NULL, Tp, work, wb);
+    int e1 = cv_shade_physical(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, Tp, work, wb);
     int e2 = cv_shade_exact(rho, n[0], n[1], n[2], s, kind, l[0], l[1], l[2], sigma, 0.1, NULL, NULL, 0, Te);
     CHECK(e1 == CV_OK && e2 == CV_OK, "physical/exact errors %d %d", e1, e2);
     double worst = 0;
@@ -147,11 +147,11 @@ int main(void) {
         const double s1[3] = {1, 2, 3}, s10[3] = {10, 20, 30}, s2[3] = {2, 2, 2};
         size_t wb = cv_physical_work_bytes(n[0], n[1], n[2]), tb = cv_thesis_work_bytes(n[0], n[1], n[2]);
         void *work = malloc(wb > tb ? wb : tb);
-        cv_shade_physical(rho, n[0], n[1], n[2], s1, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, NULL, A, work, wb);
-        cv_shade_physical(rho, n[0], n[1], n[2], s10, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, NULL, B, work, wb);
+        cv_shade_physical(rho, n[0], n[1], n[2], s1, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, A, work, wb);
+        cv_shade_physical(rho, n[0], n[1], n[2], s10, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, B, work, wb);
         CHECK(same(A, B, nv), "physical: spacing (1,2,3) and (10,20,30) differ");
-        cv_shade_physical(rho, n[0], n[1], n[2], s2, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, NULL, A, work, wb);
-        cv_shade_physical(rho, n[0], n[1], n[2], NULL, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, NULL, B, work, wb);
+        cv_shade_physical(rho, n[0], n[1], n[2], s2, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, A, work, wb);
+        cv_shade_physical(rho, n[0], n[1], n[2], NULL, CV_LIGHT_POINT, 0.3, 1.5, 0.7, 5.0, B, work, wb);
         CHECK(same(A, B, nv), "physical: spacing (2,2,2) and NULL differ");
         cv_shade_exact(rho, n[0], n[1], n[2], s1, CV_LIGHT_DIRECTIONAL, 1, 2, 3, 5.0, 0.25, NULL, NULL, 0, A);
         cv_shade_exact(rho, n[0], n[1], n[2], s10, CV_LIGHT_DIRECTIONAL, 1, 2, 3, 5.0, 0.25, NULL, NULL, 0, B);
@@ -221,7 +221,7 @@ int main(void) {
             int e = cv_shade_thesis(rho, 2, 2, 2, s, 0, 0, 0, 5, 0, T, I, work, sizeof work);
             CHECK(e == CV_ERR_SPACING, "thesis spacing %zu: %d", b, e);
             CHECK(cv_shade_thesis_physical(rho, 2, 2, 2, s, 0, 0, 0, 5, 1.0, 0, T, I, work, sizeof work) == CV_ERR_SPACING, "thesis-physical spacing %zu", b);
-            CHECK(cv_shade_physical(rho, 2, 2, 2, s, 0, 0, 0, 5, 1.0, NULL, T, work, sizeof work) == CV_ERR_SPACING, "physical spacing %zu", b);
+            CHECK(cv_shade_physical(rho, 2, 2, 2, s, 0, 0, 0, 5, 1.0, T, work, sizeof work) == CV_ERR_SPACING, "physical spacing %zu", b);
             CHECK(cv_shade_exact(rho, 2, 2, 2, s, 0, 0, 0, 5, 1.0, 0.25, NULL, NULL, 0, T) == CV_ERR_SPACING, "exact spacing %zu", b);
             CHECK(cv_render(rho, T, 2, 2, 2, s, view, 2, 2, rgb) == CV_ERR_SPACING, "render spacing %zu", b);
             CHECK(cv_render_physical(rho, T, NULL, 2, 2, 2, s, view, medium, 2, 2, rgb) == CV_ERR_SPACING, "render-physical spacing %zu", b);

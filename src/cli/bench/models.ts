@@ -138,11 +138,10 @@ export function benchGrid(core: Core, g: BenchGrid, o: ModelBenchOptions): Model
       bytes = 8;
     } else if (v.half) {
       const half = downsample2(density, g.dims);
-      const hb = core.buildBricks(half.data, half.dims).bricks;
       // Timed: shading the half grid (the page uploads it as is and the GPU's trilinear
       // sampling upsamples it); the upsampled T here only serves the error measurement.
       for (let r = 0; r < reps; r++) {
-        const res = core.shadePhysical(half.data, half.dims, o.light, o.sigmaT, { bricks: hb });
+        const res = core.shadePhysical(half.data, half.dims, o.light, o.sigmaT);
         T = upsampleTrilinear(res.transmittance, half.dims, g.dims);
         runs.push(res.ms);
         bytes = res.peakBytes / n; // per full-resolution voxel
@@ -153,7 +152,7 @@ export function benchGrid(core: Core, g: BenchGrid, o: ModelBenchOptions): Model
       for (let r = 0; r < reps; r++) {
         const res = v.model === 'thesis' ? core.shadeThesis(density, g.dims, o.light, v.order!)
           : v.model === 'thesis-physical' ? core.shadeThesisPhysical(density, g.dims, o.light, o.sigmaT, v.order!)
-            : v.model === 'physical' ? core.shadePhysical(density, g.dims, o.light, o.sigmaT, { bricks })
+            : v.model === 'physical' ? core.shadePhysical(density, g.dims, o.light, o.sigmaT)
               : core.shadeExact(density, g.dims, o.light, o.sigmaT, v.stepH!, { bricks });
         runs.push(res.ms);
         T = res.transmittance;
@@ -206,7 +205,7 @@ export function fastPathRows(core: Core, g: BenchGrid, sigmaT: number, direction
   const u = direction.map((x) => x / len) as [number, number, number];
   const sample = sampleVoxels(g.density, 20000, 5);
   const bricks = core.buildBricks(g.density, g.dims).bricks;
-  const sun = core.shadePhysical(g.density, g.dims, { kind: 'directional', xyz: u }, sigmaT, { bricks }).transmittance;
+  const sun = core.shadePhysical(g.density, g.dims, { kind: 'directional', xyz: u }, sigmaT).transmittance;
   const rmse = (a: Float32Array, b: Float32Array) => {
     let se = 0;
     for (let i = 0; i < sample.length; i++) { const d = a[sample[i]] - b[i]; se += d * d; }
@@ -215,7 +214,7 @@ export function fastPathRows(core: Core, g: BenchGrid, sigmaT: number, direction
   return distances.map((d) => {
     const light: Light = { kind: 'point', xyz: u.map((x) => x * d) as [number, number, number] };
     const exact = core.shadeExact(g.density, g.dims, light, sigmaT, 0.25, { bricks, voxels: sample }).transmittance;
-    const point = core.shadePhysical(g.density, g.dims, light, sigmaT, { bricks }).transmittance;
+    const point = core.shadePhysical(g.density, g.dims, light, sigmaT).transmittance;
     return { distance: d, modelError: rmse(point, exact), sunError: rmse(sun, exact) };
   });
 }
