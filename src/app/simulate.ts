@@ -30,13 +30,22 @@ export class PageSimulation {
     this.onStatus(this.status);
   }
 
-  start(stepsPerSecond = 0): void { if (this.status) { this.status.running = true; this.client?.run(stepsPerSecond); this.onStatus(this.status); } }
-  pause(): void { if (this.status) { this.status.running = false; this.client?.pause(); this.onStatus(this.status); } }
-  step(): void { if (this.status) { this.status.running = false; this.client?.step(); } }
+  // While running, fields come every few frames: the light is swept on the GPU where it can be
+  // (CloudView.setLiveShading); paused, the view shades the full model on the wasm again.
+  start(stepsPerSecond = 0): void {
+    if (!this.status) return;
+    this.status.running = true;
+    this.view.setLiveShading(true);
+    this.client?.run(stepsPerSecond);
+    this.onStatus(this.status);
+  }
+  pause(): void { if (this.status) { this.status.running = false; this.view.setLiveShading(false); this.client?.pause(); this.onStatus(this.status); } }
+  step(): void { if (this.status) { this.status.running = false; this.view.setLiveShading(false); this.client?.step(); } }
   setSources(sources: SimSource[]): void { if (this.status) { this.status.setup.sources = sources; this.client?.send({ type: 'sources', sources }); } }
 
   /** Leaves simulation mode (another file was opened). */
   stop(): void {
+    this.view.setLiveShading(false);
     this.client?.dispose();
     this.client = null;
     this.status = null;

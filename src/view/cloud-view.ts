@@ -26,6 +26,7 @@ import { DEFAULT_SAMPLES, resolveLoadInput, type LoadInput, type SampleSource } 
 import { PATHTRACE_MAX_SPP, PathtraceStill, type PathtraceRequest, type TracedImage } from './pathtrace-still.js';
 import { OrbitControls } from './orbit-controls.js';
 import { Player } from './player.js';
+import { GpuShading } from './gpu-shading.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
 
@@ -71,6 +72,8 @@ export interface ViewStats {
   fps: number;
   shadeMs: number;
   shadeHalf: boolean;
+  /** The last shade swept the light on the GPU (shadeMs: the time to queue its passes). */
+  shadeGpu: boolean;
   slices: number;
   lod: 0 | 1;
   textureBytes: number;
@@ -90,7 +93,7 @@ export class CloudView extends EventTarget {
   readonly canvas: HTMLCanvasElement;
   state: ViewState;
   info: LoadedInfo | null = null;
-  readonly stats: ViewStats = { frameMs: 0, frameSource: 'frame', fps: 0, shadeMs: 0, shadeHalf: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null };
+  readonly stats: ViewStats = { frameMs: 0, frameSource: 'frame', fps: 0, shadeMs: 0, shadeHalf: false, shadeGpu: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null };
   /** The (selection, time) on screen: what the last shade that was drawn showed. */
   shown: { selection: string; time: number } | null = null;
 
@@ -100,7 +103,8 @@ export class CloudView extends EventTarget {
   private generation = 0;
   private shadedGeneration = -1;
   private lastUpload: { dims: [number, number, number]; spacing: [number, number, number]; texels: Uint8Array | Uint16Array;
-    half: boolean; model: ViewState['model']; sigmaT: number; light: Light } | null = null;
+    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean } | null = null;
+  private gpuShading: GpuShading;
   private lastFullShadeMs = 0;
   /** Reading plus shading one step at full resolution, last time it was not cached (ms). */
   private lastStepMs = 0;
@@ -142,6 +146,7 @@ export class CloudView extends EventTarget {
     if (!gl) throw new Error('WebGL2 is not available in this browser');
     this.gl = gl;
     this.renderer = new VolumeRenderer(gl);
+    this.gpuShading = new GpuShading(gl);
     this.timer = new FrameTimer(gl);
     this.stats.frameSource = this.timer.source;
     this.worker = new WorkerClient(options.workerUrl ?? new URL('./worker.js', import.meta.url),
@@ -263,6 +268,15 @@ export class CloudView extends EventTarget {
     return info;
   }
 
+  /** While on, the physical model's sun transmittance is swept on the GPU (src/view/gpu-shading.ts)
+   * and multiple scattering is the shader's octave sum: for a field that changes every few frames
+   * (a running simulation). Off again, the next shade is the full wasm model. */
+  setLiveShading(on: boolean): void {
+    if (this.gpuShading.enabled === on) return;
+    this.gpuShading.enabled = on;
+    if (this.info) this.reshade(false);
+  }
+
   /** Sets the light (it no longer follows the file's sun; setState({ lightAuto: true }) returns to it). */
   setLight(light: Light): void {
     this.setState({ light, lightAuto: false });
@@ -349,6 +363,7 @@ export class CloudView extends EventTarget {
     this.abort?.abort();
     this.worker.terminate();
     this.timer.dispose();
+    this.gpuShading.dispose();
     this.renderer?.dispose();
     this.renderer = null;
     this.resizeObserver?.disconnect();
@@ -442,21 +457,31 @@ export class CloudView extends EventTarget {
     const time = Math.min(this.state.time, info.times - 1);
     try {
       const reply = await this.worker.request({ type: 'shade', ...this.shadeParams(info, time, job.half, this.aheadCount()),
-        ...(this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}) });
+        ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
+          : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;
       this.stats.shadeMs = reply.ms;
       this.stats.shadeHalf = reply.half;
       this.stats.step = info.times > 1 ? { time: reply.time, times: info.times, cached: reply.cached } : null;
-      this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light };
+      // Densities for the GPU sweep: swept here (or, if this context cannot, shaded again on the wasm).
+      let gpuMs: number | null = null;
+      if (reply.density) {
+        if (this.lost || !this.renderer) return;
+        gpuMs = this.gpuShading.show(this.renderer, reply.dims, reply.density, reply.light, reply.sigmaT, reply.spacing);
+        if (gpuMs === null) { this.reshade(false); return; }
+        this.stats.shadeMs = gpuMs;
+      }
+      this.stats.shadeGpu = gpuMs !== null;
+      this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light, gpu: gpuMs !== null };
       // Following the file's sun: the state shows the light of the step on screen (no re-shade).
       if (this.state.lightAuto && JSON.stringify(this.state.light) !== JSON.stringify(reply.light)) {
         this.state.light = reply.light;
         this.emit('statechange', this.state);
       }
       // The spacing the worker shaded with (true proportions, exaggerated up axis).
-      if (!this.lost && this.renderer) this.renderer.setVolume(reply.dims, reply.texels, reply.spacing);
+      if (!this.lost && this.renderer && gpuMs === null) this.renderer.setVolume(reply.dims, reply.texels, reply.spacing);
       this.shadedGeneration = job.generation;
       const stepChanged = this.shown?.time !== reply.time;
       this.shown = { selection: reply.selection, time: reply.time };
@@ -490,7 +515,9 @@ export class CloudView extends EventTarget {
     this.renderer = new VolumeRenderer(this.gl);
     this.timer = new FrameTimer(this.gl);
     this.stats.frameSource = this.timer.source;
-    if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels, this.lastUpload.spacing);
+    this.gpuShading.lost();
+    if (this.lastUpload?.gpu) this.reshade(false);
+    else if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels, this.lastUpload.spacing);
     this.requestRedraw();
   }
 
@@ -535,7 +562,7 @@ export class CloudView extends EventTarget {
     else this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
       lightColor: st.color, lightIntensity: st.intensity,
       background: physical ? this.backgroundRadiance : this.background,
-      medium: physical ? { light: this.lastUpload!.light, sigmaT: this.lastUpload!.sigmaT, ...scattering(st, this.info?.optics), ms: st.ms, ambient: st.ambient } : undefined,
+      medium: physical ? { light: this.lastUpload!.light, sigmaT: this.lastUpload!.sigmaT, ...scattering(st, this.info?.optics), ms: this.lastUpload!.gpu && st.ms === 'volume' ? true : st.ms, ambient: st.ambient } : undefined,
       exposure: physical ? this.followingExposure() : st.exposure,
       sky: physical && st.sky ? this.sky() : undefined }, w, h);
     // drawNow: one pixel read back waits for the GPU, so its time is the frame's, not the call's.

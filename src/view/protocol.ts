@@ -1,5 +1,5 @@
 // Messages between a view (main thread) and its shading worker.
-import type { Light, Order, RenderView } from '../core/cloudview.js';
+import type { Light, Order, RenderView } from '../core/scene.js';
 import type { VariableInfo } from '../formats/dataset.js';
 import type { TransferFunction } from './transfer.js';
 import type { Model } from './state.js';
@@ -47,7 +47,10 @@ export type ToWorker =
       ahead: number;
       /** ms 'volume' (physical models): also compute the multiple-scattering volume with these
        * scattering parameters; the texels are then RG16F followed by the volume (packRG16FWithVolume). */
-      multiscatter?: { albedo: number; g: number } }
+      multiscatter?: { albedo: number; g: number };
+      /** The page sweeps the light on the GPU (src/render/gpu-sweep.ts): for the physical model
+       * and a sun at full resolution, reply with the sanitised densities instead of T. */
+      gpu?: boolean }
   /** One batch of the progressive path-traced still: one sample per pixel of some rows (as
    * many as take about PATHTRACE_BATCH_MS), added to the worker's running sums. A new `key`
    * (any change of field, light, medium, camera or size) starts the sums afresh. The field,
@@ -120,6 +123,8 @@ export type FromWorker =
       spacing: [number, number, number];
       /** RG8 (density, light fraction) for the thesis model; RG16F bits (density, T) otherwise. */
       texels: Uint8Array | Uint16Array; ms: number; half: boolean; replaced: number; model: Model;
+      /** With `gpu`: the densities for the GPU sweep (texels then empty, ms 0). */
+      density?: Float32Array;
       /** The extinction per unit density per world unit shaded with (physical optics: computed). */
       sigmaT: number;
       /** The light shaded with (the file's sun resolved for this step). */

@@ -17,7 +17,7 @@ import { metresPerWorldUnit, modelExtinction, type OpticsOptions } from '../opti
 import { checkSelection, chooseSelection, openSource, readField, type Field } from './datasets.js';
 import { StepCache, aheadSteps, stepKey } from './step-cache.js';
 import { FILE_SUN, type FromWorker, type StepInfo, type ToWorker } from './protocol.js';
-import type { Light, Medium, RenderView } from '../core/cloudview.js';
+import type { Light, Medium, RenderView } from '../core/scene.js';
 import { defaultSun, enuToWorld, fileSuns, type SunChoice } from '../sky/sun-light.js';
 
 let corePromise: Promise<Core> | null = null;
@@ -53,7 +53,7 @@ function lightFor(m: Pick<ShadeMsg, 'light' | 'up'>, time: number): Light {
   return { kind: 'directional', xyz: enuToWorld((suns[time] ?? defaultSun(null)).enu, m.up) };
 }
 
-interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number;
+interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number; density?: Float32Array;
   replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light }
 const steps = new StepCache<Shaded>();
 
@@ -165,6 +165,10 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
   const bricksKey = half ? 'halfBricks' : 'fullBricks';
   if (m.model === 'exact' && !cache[bricksKey]) cache[bricksKey] = c.buildBricks(copy, dims).bricks;
   const light = lightFor(m, field.info.time);
+  // The GPU sweeps this one (the physical sun scheme, src/render/gpu-sweep.ts): densities only.
+  if (m.gpu && m.model === 'physical' && !half && light.kind === 'directional') {
+    return { dims, spacing, texels: new Uint16Array(0), density: copy, ms: 0, replaced, model: m.model, step: field.info, sigmaT, light };
+  }
   const r = shadeModel(c, m.model, copy, dims, light, { order: m.order, sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
   // ms 'volume': the multiple-scattering volume, computed with the light (wasm/multiscatter.c).
   const msv = m.multiscatter && m.model !== 'thesis'
@@ -178,22 +182,25 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
 function reply(m: ShadeMsg, s: Shaded, half: boolean, cached: boolean, readMs: number, keepCopy: boolean): void {
   // The cache keeps its texels; the page gets a copy it owns.
   const texels = keepCopy ? s.texels.slice() : s.texels;
+  const density = s.density && keepCopy ? s.density.slice() : s.density;
   post({ type: 'shaded', id: m.id, dims: s.dims, spacing: s.spacing, texels, ms: s.ms, half, replaced: s.replaced, model: s.model, sigmaT: s.sigmaT, light: s.light,
-    selection: m.selection, time: m.time, cached, readMs, step: s.step }, [texels.buffer]);
+    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}) }, density ? [texels.buffer, density.buffer] : [texels.buffer]);
 }
 
 async function shade(m: ShadeMsg): Promise<void> {
   need();
   steps.setContext(contextOf(m));
   const key = stepKey(m.selection, m.time);
-  const hit = steps.get(key);
+  // A GPU request wants densities, not a cached T.
+  const hit = m.gpu ? undefined : steps.get(key);
   if (hit) {
     // A full-resolution step shaded ahead also answers a half-resolution request.
     reply(m, hit, false, true, 0, true);
   } else {
     const { field, readMs } = await fieldFor(m.selection, m.time, m.optics);
     const s = await shadeField(field, m, m.half);
-    const stored = !m.half && steps.put(key, s, s.texels.byteLength, keepSet(m));
+    // Densities for the GPU are not a shaded step: not cached.
+    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength, keepSet(m));
     reply(m, s, m.half, false, readMs, stored);
   }
   planAhead(m);

@@ -5,7 +5,7 @@
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { launch, canvasPixels } from './harness.mjs';
-import { skipNoChromium, cloudFraction } from './util.mjs';
+import { skipNoChromium, cloudFraction, diffImage } from './util.mjs';
 
 const W = 320, H = 240;
 
@@ -38,6 +38,43 @@ describe('simulate', { skip: skipNoChromium }, () => {
     await page.waitForTimeout(2000);
     assert.equal(simTime(await hud(page)), t1);
     assert.deepEqual(page.errors, []);
+  });
+
+  test('while running the light is swept on the GPU; paused, the wasm shades: the same image (octave MS in both)', async () => {
+    const page = await b.page(W, H);
+    await page.goto(b.base + '#src=sim:thermal&ms=1');
+    await page.waitForFunction(() => /cloud cover 0\.0*[1-9]/.test(document.getElementById('hud')?.textContent ?? ''), null, { timeout: 60000, polling: 250 });
+    await page.waitForFunction(() => /gpu sweep/.test(document.getElementById('hud')?.textContent ?? ''), null, { timeout: 30000 });
+    // Camera moves while the simulation runs (SwiftShader: CPU numbers, not a GPU's).
+    const frames = await page.evaluate(async () => {
+      const v = globalThis.cloudview.view, ms = [];
+      const c0 = v.state.camera;
+      for (let i = 0; i < 30; i++) {
+        const a = i * 0.05;
+        v.setState({ camera: [c0[0] * Math.cos(a) - c0[1] * Math.sin(a), c0[0] * Math.sin(a) + c0[1] * Math.cos(a), c0[2]] });
+        const t0 = performance.now();
+        await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+        ms.push(performance.now() - t0);
+      }
+      ms.sort((x, y) => x - y);
+      return { median: ms[15], p90: ms[27] };
+    });
+    console.log(`# camera moves while simulating, ${W}x${H}, SwiftShader: median ${frames.median.toFixed(1)} ms per frame (two rAF), p90 ${frames.p90.toFixed(1)} ms`);
+    await page.locator('button', { hasText: 'Pause' }).click();
+    await page.waitForFunction(() => !/gpu sweep/.test(document.getElementById('hud')?.textContent ?? '') && document.documentElement.dataset.ready === '1', null, { timeout: 30000 });
+    await page.waitForTimeout(500);
+    const wasm = await canvasPixels(page);
+    await page.evaluate(() => globalThis.cloudview.view.setLiveShading(true));
+    await page.waitForFunction(() => /gpu sweep/.test(document.getElementById('hud')?.textContent ?? '') && document.documentElement.dataset.ready === '1', null, { timeout: 30000 });
+    await page.waitForTimeout(500);
+    const gpu = await canvasPixels(page);
+    const d = diffImage(wasm, gpu);
+    let max = 0, sum = 0;
+    for (const v of d) { max = Math.max(max, v); sum += v; }
+    console.log(`# GPU-swept vs wasm-shaded frame of the same field: max ${max}, mean ${(sum / d.length).toFixed(3)} levels`);
+    assert.ok(cloudFraction(gpu) > 0.003, 'a cloud on screen');
+    // T differs at float rounding; the wasm path stores it as RG16F half floats (~1e-3 relative)
+    assert.ok(max <= 4 && sum / d.length < 0.2, `max ${max}, mean ${sum / d.length}`);
   });
 
   test('a bad sim link is refused by name', async () => {

@@ -11,7 +11,7 @@ export function formatHud(s: ViewStats): string {
     !(s.frameMs > 0) ? `${s.frameSource === 'gpu' ? 'gpu  ' : 'frame'}    -  (idle)`
       : s.frameSource === 'gpu' ? `gpu      ${s.frameMs.toFixed(1)} ms  (draw, timer query)`
         : `frame    ${s.frameMs.toFixed(1)} ms  (${s.fps.toFixed(0)} fps)`,
-    `shade    ${s.shadeMs.toFixed(1)} ms${s.shadeHalf ? ' (half res)' : ''}`,
+    `shade    ${s.shadeMs.toFixed(1)} ms${s.shadeHalf ? ' (half res)' : ''}${s.shadeGpu ? ' (gpu sweep, queued)' : ''}`,
     `slices   ${s.slices}${s.lod ? '  (half-res texture)' : ''}`,
     `grid     ${s.dims ? s.dims.join(' x ') : '-'}`,
     `texture  ${mb} MB`,
