@@ -109,6 +109,7 @@ const panel = new Panel($('panel'), view, {
 
 const simPanel = new SimPanel(simulation);
 $('panel').prepend(simPanel.element);
+simPanel.attachGround($('view'), (x, y) => view.pickGround(x, y));
 
 /** Starts the simulation a sim:CASE link names (paused on its first field; then running). */
 function startSimulation(src: string): void {

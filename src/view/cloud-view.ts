@@ -27,6 +27,7 @@ import { PATHTRACE_MAX_SPP, PathtraceStill, type PathtraceRequest, type TracedIm
 import { OrbitControls } from './orbit-controls.js';
 import { Player } from './player.js';
 import { GpuShading } from './gpu-shading.js';
+import { groundFraction } from '../render/picking.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
 
@@ -266,6 +267,17 @@ export class CloudView extends EventTarget {
     if (this.autoTransfer) this.state.tf = this.autoTransfer(info);
     this.afterLoad(info);
     return info;
+  }
+
+  /** The ground point under a client (CSS) position on the canvas, as fractions (0..1) of the
+   * grid along its two horizontal axes; null off the ground or with nothing shown. */
+  pickGround(clientX: number, clientY: number): [number, number] | null {
+    const up = this.lastUpload;
+    if (!up) return null;
+    const r = this.canvas.getBoundingClientRect();
+    const h = voxelSizes(up.dims, up.spacing);
+    const half = [0, 1, 2].map((a) => (up.dims[a] * h[a]) / 2) as Vec3;
+    return groundFraction(this.camera, clientX - r.left, clientY - r.top, r.width, r.height, half, this.state.up === 'y' ? 1 : 2);
   }
 
   /** While on, the physical model's sun transmittance is swept on the GPU (src/view/gpu-shading.ts)

@@ -8,6 +8,7 @@ const SPEEDS: readonly (readonly [string, string])[] = [['10', '10 steps/s'], ['
 /** The speed a simulation starts at: a thermal's cumulus forms in about 15 s of wall time. */
 export const SIM_DEFAULT_SPEED = 10;
 
+
 export class SimPanel {
   readonly element: HTMLElement;
   private caseSel = select([['thermal', 'thermal: one cumulus (32x32x48)'], ['bomex', 'BOMEX shallow cumulus (64x64x75)']], 'thermal');
@@ -21,9 +22,23 @@ export class SimPanel {
   private srcHeat = el('input', { type: 'number', min: 0, max: 2, step: 0.05, value: 0.4 });
   private sourceBox: HTMLElement;
 
+  /** Double-click on the ground places the thermal's source there (pick: CloudView.pickGround). */
+  attachGround(canvas: HTMLElement, pick: (x: number, y: number) => [number, number] | null): void {
+    canvas.addEventListener('dblclick', (e) => {
+      if (this.sim.status?.setup.caseName !== 'thermal') return;
+      const f = pick(e.clientX, e.clientY), field = this.sim.status.field;
+      if (!f || !field) return;
+      e.preventDefault();
+      // the domain's extent as the simulation reports it (cells x spacing, metres)
+      this.srcX.value = String(Math.round(f[0] * field.dims[0] * field.spacing[0]));
+      this.srcY.value = String(Math.round(f[1] * field.dims[1] * field.spacing[1]));
+      this.sim.setSources([this.source()]);
+    });
+  }
+
   constructor(private readonly sim: PageSimulation) {
     const apply = el('button', { type: 'button', text: 'Apply source' });
-    this.sourceBox = el('div', {}, el('p', { class: 'hint', text: 'Surface source of the thermal case (metres on the 1.6 km ground; heat flux in K m/s, moisture with it).' }),
+    this.sourceBox = el('div', {}, el('p', { class: 'hint', text: 'Surface source of the thermal case: double-click the ground to place it, or give metres on the 1.6 km ground (heat flux in K m/s, moisture with it).' }),
       labelled('x (m)', this.srcX), labelled('y (m)', this.srcY), labelled('radius (m)', this.srcR), labelled('heat flux', this.srcHeat), apply);
     this.element = el('details', { class: 'section', open: true }, el('summary', { text: 'Simulate (LES)' }),
       labelled('case', this.caseSel), el('div', { class: 'buttons' }, this.runBtn, this.stepBtn, this.resetBtn), labelled('speed', this.speed),
