@@ -2,8 +2,10 @@
 // absolute numbers): frame ms against slice count on a 128^3 grid, what the half-resolution
 // texture level saves and costs (PSNR), and the re-shade time while dragging the light; then
 // the physical model's sun sweep on the GPU (src/render/gpu-sweep.ts) against the wasm sweep
-// (browser-sweep.json / .md; --sweep-only runs just that part).
-//   node scripts/bench-browser.mjs [--size WxH] [--out DIR] [--sweep-only]
+// (browser-sweep.json / .md; --sweep-only runs just that part); and the page's simulation
+// (browser-simulate.json / .md; --sim-only): frame times of camera moves while the thermal LES
+// runs (GPU sweep) and while it is paused (wasm shading), at --size.
+//   node scripts/bench-browser.mjs [--size WxH] [--out DIR] [--sweep-only | --sim-only]
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch, waitReady, haveChromium } from '../tests/browser/harness.mjs';
@@ -44,10 +46,50 @@ async function sweepBench() {
   writeFileSync(join(outDir, 'browser-sweep.md'), md + '\n');
 }
 
+/** Camera moves (one orbit step per animation frame) while the simulation runs and paused. */
+async function simBench() {
+  const page = await h.page(W, H);
+  await page.goto(h.base + '#src=sim:thermal');
+  await page.waitForFunction(() => /cloud cover 0\.0*[1-9]/.test(document.getElementById('hud')?.textContent ?? ''), null, { timeout: 90000, polling: 250 });
+  await page.waitForTimeout(3000);
+  const orbit = () => page.evaluate(async () => {
+    const v = globalThis.cloudview.view, c0 = v.state.camera, dt = [];
+    let last = await new Promise((r) => requestAnimationFrame(r));
+    for (let i = 0; i < 60; i++) {
+      const a = i * 0.03;
+      v.setState({ camera: [c0[0] * Math.cos(a) - c0[1] * Math.sin(a), c0[0] * Math.sin(a) + c0[1] * Math.cos(a), c0[2]] });
+      const t = await new Promise((r) => requestAnimationFrame(r));
+      dt.push(t - last);
+      last = t;
+    }
+    dt.sort((x, y) => x - y);
+    return { median: dt[30], p90: dt[54], shadeMs: v.stats.shadeMs, shadeGpu: v.stats.shadeGpu };
+  });
+  const hudLine = async (re) => ((await page.locator('#hud').textContent()).split('\n').find((l) => re.test(l)) ?? '').trim();
+  const running = await orbit();
+  const simRate = await hudLine(/steps\/s/);
+  await page.locator('button', { hasText: 'Pause' }).click();
+  await page.waitForFunction(() => document.documentElement.dataset.ready === '1' && !/gpu sweep/.test(document.getElementById('hud')?.textContent ?? ''), null, { timeout: 60000 });
+  const paused = await orbit();
+  await page.context().close();
+  const fps = (ms) => (1000 / ms).toFixed(0);
+  const md = [`The page's simulation (thermal 32x32x48) at ${W}x${H} in headless Chromium: SwiftShader (WebGL2 on the CPU), not a GPU; `
+    + 'the simulation worker and the shading worker share the same 2 cores. Frame: the time between animation frames while the camera orbits one step per frame (median, 90th percentile of 60).', '',
+    '| state | shading | frame ms (median) | fps | p90 ms | last shade ms |', '|---|---|---:|---:|---:|---:|',
+    `| running (${simRate.replace(/\s+/g, ' ')}) | ${running.shadeGpu ? 'GPU sweep (queue time), octave MS' : 'wasm'} | ${running.median.toFixed(1)} | ${fps(running.median)} | ${running.p90.toFixed(1)} | ${running.shadeMs.toFixed(1)} |`,
+    `| paused | ${paused.shadeGpu ? 'GPU sweep' : 'wasm, MS volume'} | ${paused.median.toFixed(1)} | ${fps(paused.median)} | ${paused.p90.toFixed(1)} | ${paused.shadeMs.toFixed(1)} |`].join('\n');
+  console.log(md);
+  mkdirSync(outDir, { recursive: true });
+  writeFileSync(join(outDir, 'browser-simulate.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', size: [W, H], running, paused, simRate }, null, 1) + '\n');
+  writeFileSync(join(outDir, 'browser-simulate.md'), md + '\n');
+}
+
 const h = await launch();
 try {
-  if (!process.argv.includes('--sweep-only')) await renderBench();
-  await sweepBench();
+  const sweepOnly = process.argv.includes('--sweep-only'), simOnly = process.argv.includes('--sim-only');
+  if (!sweepOnly && !simOnly) await renderBench();
+  if (!simOnly) await sweepBench();
+  if (!sweepOnly) await simBench();
 } finally {
   await h.close();
 }
