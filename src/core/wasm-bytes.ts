@@ -1,8 +1,11 @@
 // Where cloudview.wasm is, for code that loads it itself (the CLI's loadCore, the readers'
 // decoders): one place for the location. Compiled modules in Node live one folder below it
 // (dist/core/*.js, dist/cloudview.wasm); the page's bundles are served next to it
-// (dist/public/worker.js, dist/public/cloudview.wasm). Which one applies is told by the
-// module's own URL: file: in Node, http(s): in the page.
+// (dist/public/worker.js, dist/public/cloudview.wasm), and so are the npm package's entries
+// (dist/public/index.js, readers.js and their chunks: in Node they too find dist/cloudview.wasm
+// one folder up). Which one applies is told by the module's own URL: file: in Node, http(s): in
+// the page. A host page that bundles the package makes its own bundle "this module": its folder
+// then needs cloudview.wasm (README, "Embedding").
 
 /** The URL of cloudview.wasm as seen from this module (or from the bundle it was built into). */
 export function coreWasmUrl(): URL {

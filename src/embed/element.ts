@@ -1,4 +1,5 @@
-// <cloud-view src="..." light="x,y,z" sun="x,y,z" camera="x,y,z" target="x,y,z" var="QCLOUD" time="2" controls="none|minimal|full">:
+// <cloud-view src="..." light="x,y,z" sun="x,y,z" camera="x,y,z" target="x,y,z" var="QCLOUD" time="2" controls="none|minimal|full"
+//   worker-url="...">:
 // one tag for a dashboard. Attributes are live (changing light relights); the element fires
 // the view's events (load, shade, frame, error, ready) and frees GPU and worker when removed.
 import { CloudView, type Controls } from '../view/cloud-view.js';
@@ -24,8 +25,19 @@ function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: stri
   return parseFragment(pairs.join('&'), DEFAULT_STATE);
 }
 
-export class CloudViewElement extends HTMLElement {
+// HTMLElement is not there under Node (a server rendering the host page imports this module too):
+// a stand-in base there, so the import does nothing instead of throwing.
+const ElementBase: typeof HTMLElement = typeof HTMLElement === 'undefined'
+  ? (class {} as unknown as typeof HTMLElement) : HTMLElement;
+
+export class CloudViewElement extends ElementBase {
   static observedAttributes = [...ATTRS];
+  /**
+   * Where the elements find worker.js (cloudview.wasm beside it) when they have no worker-url
+   * attribute; undefined: next to this module (new URL('./worker.js', import.meta.url)). Set it
+   * before the first element connects.
+   */
+  static workerUrl: string | URL | undefined = undefined;
   private canvas: HTMLCanvasElement | null = null;
   private view: CloudView | null = null;
 
@@ -43,8 +55,12 @@ export class CloudViewElement extends HTMLElement {
     const { state, notices } = stateFromAttributes(this);
     for (const n of notices) console.warn(`<cloud-view>: ${n}`);
     const controls = (['none', 'minimal', 'full'].includes(this.getAttribute('controls') ?? '') ? this.getAttribute('controls') : 'minimal') as Controls;
+    const workerUrl = this.getAttribute('worker-url') ?? CloudViewElement.workerUrl;
     try {
-      this.view = new CloudView(this.canvas, { state, controls, autoTransfer });
+      this.view = new CloudView(this.canvas, {
+        state, controls, autoTransfer,
+        workerUrl: workerUrl === undefined ? undefined : new URL(workerUrl, document.baseURI),
+      });
     } catch (e) {
       this.dispatchEvent(new CustomEvent('error', { detail: { message: (e as Error).message } }));
       return;
@@ -112,6 +128,12 @@ export class CloudViewElement extends HTMLElement {
     else if (name === 'ground') patch.ground = state.ground;
     else if (name === 'pathtrace') patch.pathtrace = state.pathtrace;
     this.view.setState(patch);
+  }
+}
+
+declare global {
+  interface HTMLElementTagNameMap {
+    'cloud-view': CloudViewElement;
   }
 }
 

@@ -6,27 +6,28 @@
 // Its parts: the worker client (worker-client.ts), input (orbit-controls.ts), playback
 // (player.ts), the path-traced still (pathtrace-still.ts), load inputs (load-input.ts) and frame
 // timing (frame-timer.ts); it keeps what to re-shade, when it is ready, and drawing.
-import { SKY_COLOURS, radianceShownAs, skyRadiances } from '../sky/sky-colours.js';
-import { MEDIUM_DEFAULTS, MEDIUM_MIN_R2, PATHTRACE_DEFAULTS, type Light, type Medium, type RenderView } from '../core/cloudview.js';
-import { VolumeRenderer, type SkyParams } from '../render/renderer.js';
+import { radianceShownAs } from '../sky/sky-colours.js';
+import { PATHTRACE_DEFAULTS, type Light, type Medium, type RenderView } from '../core/cloudview.js';
+import { VolumeRenderer } from '../render/renderer.js';
 import { FrameTimer, type FrameTimeSource } from './frame-timer.js';
 import { chooseSlices, type SliceChoice } from '../render/slices.js';
 import { distance, type Camera, type Vec3 } from '../render/camera.js';
 import { DEFAULT_STATE, opticsOptions, scattering, type ViewState } from './state.js';
-import { frameBox } from '../render/framing.js';
 import { upAxisOf } from '../formats/grid.js';
-import { exposureFollowingLight } from '../render/tonemap.js';
-import { displaySpacing, voxelSizes } from '../core/voxel-size.js';
-import { formatTransfer, type TransferFunction } from './transfer.js';
+import { voxelSizes } from '../core/voxel-size.js';
+import type { TransferFunction } from './transfer.js';
 import { DEFAULT_FETCH_LIMIT } from './fetch-limited.js';
 import { LatestWins } from './shade-scheduler.js';
-import { FILE_SUN, PATHTRACE_BATCH_MS, type LoadedInfo, type LoadSource } from './protocol.js';
+import { PATHTRACE_BATCH_MS, type LoadedInfo, type LoadSource } from './protocol.js';
 import { WorkerClient } from './worker-client.js';
 import { DEFAULT_SAMPLES, resolveLoadInput, type LoadInput, type SampleSource } from './load-input.js';
 import { PATHTRACE_MAX_SPP, PathtraceStill, type PathtraceRequest, type TracedImage } from './pathtrace-still.js';
 import { OrbitControls } from './orbit-controls.js';
 import { Player } from './player.js';
 import { GpuShading } from './gpu-shading.js';
+import { followingExposure, skyFor } from './lighting.js';
+import { shadeKey, shadeParams } from './shade-request.js';
+import { firstCamera } from './first-camera.js';
 import { groundFraction } from '../render/picking.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
@@ -224,35 +225,15 @@ export class CloudView extends EventTarget {
     }
   }
 
-  /** The irradiance the light brings to the grid's centre, times its intensity and colour. */
-  private irradianceAtCentre(): number {
-    const st = this.state, d = MEDIUM_DEFAULTS;
-    const r2 = st.light.xyz[0] ** 2 + st.light.xyz[1] ** 2 + st.light.xyz[2] ** 2;
-    const e = st.light.kind === 'point' ? d.intensity / Math.max(r2, MEDIUM_MIN_R2) : d.irradiance;
-    return e * st.intensity * Math.max(...st.color);
-  }
-
   /** The physical path's exposure, following the light's irradiance at the grid's centre. */
   followingExposure(): number {
-    return exposureFollowingLight(this.state.exposure, this.irradianceAtCentre(), MEDIUM_DEFAULTS.irradiance);
+    return followingExposure(this.state);
   }
 
-  /** The page's sky and ground: radiances that show as SKY_COLOURS at the default exposure and
-   * scale with the light (so the following exposure keeps them steady). */
-  private sky(): SkyParams {
-    const scale = this.irradianceAtCentre() / MEDIUM_DEFAULTS.irradiance;
-    return { up: this.upVector(), ...skyRadiances(DEFAULT_STATE.exposure, scale), groundAlbedo: this.state.ground ? SKY_COLOURS.groundAlbedo : null };
-  }
-
-  /** Puts the camera where a person would first look at this field (src/render/framing.ts). */
+  /** Puts the camera where a person would first look at this field. */
   private frameCamera(info: LoadedInfo): void {
-    const spacing = displaySpacing(info.spacing, this.state.up, this.state.zscale);
-    const h = voxelSizes(info.dims, spacing);
-    const b = info.box ?? [0, 0, 0, info.dims[0] - 1, info.dims[1] - 1, info.dims[2] - 1];
-    const lo: Vec3 = [0, 1, 2].map((a) => b[a] * h[a] - (info.dims[a] * h[a]) / 2) as Vec3;
-    const hi: Vec3 = [0, 1, 2].map((a) => (b[a + 3] + 1) * h[a] - (info.dims[a] * h[a]) / 2) as Vec3;
     const aspect = this.canvas.clientWidth > 0 ? this.canvas.clientHeight / this.canvas.clientWidth : 0.75;
-    const f = frameBox(lo, hi, this.state.up, this.state.fov, aspect || 0.75);
+    const f = firstCamera(info, this.state, aspect);
     this.state.camera = f.eye;
     this.state.target = f.target;
   }
@@ -313,12 +294,8 @@ export class CloudView extends EventTarget {
     if (this.info && this.state.time >= times) this.state.time = times - 1;
     const stepChanged = this.state.time !== before.time;
     const variableChanged = partial.variable !== undefined && partial.variable !== before.variable;
-    // What the shading depends on; everything else (camera, colour, albedo, g, ms, ambient,
-    // exposure, slices) is applied when drawing.
-    const shadeKey = (s: ViewState) => JSON.stringify([s.lightAuto ? FILE_SUN : s.light, s.model, s.model === 'thesis' ? 0 : s.sigmaT, opticsOptions(s), s.extinction,
-      s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf), s.up, s.zscale,
-      s.ms === 'volume' && s.model !== 'thesis' ? scattering(s, this.info?.optics) : null]);
-    const reshade = shadeKey(before) !== shadeKey(this.state);
+    // What the shading depends on (src/view/shade-request.ts); the rest is applied when drawing.
+    const reshade = shadeKey(before, this.info?.optics) !== shadeKey(this.state, this.info?.optics);
     if (partial.src !== undefined && partial.src !== before.src && partial.src !== null) {
       this.load(partial.src, undefined, partial.tf !== undefined, { variable: this.state.variable, time: this.state.time }).catch(() => undefined);
     } else if (variableChanged && this.info) {
@@ -455,20 +432,12 @@ export class CloudView extends EventTarget {
     return Math.min(MAX_AHEAD, n - 1, Math.max(2, need));
   }
 
-  /** What a shade request (and the path tracer, which traces the same field) says about the field. */
-  private shadeParams(info: LoadedInfo, time: number, half: boolean, ahead: number) {
-    const st = this.state;
-    return { tf: st.tf, light: st.lightAuto ? FILE_SUN : st.light, order: st.order,
-      half, model: st.model, sigmaT: st.sigmaT, optics: opticsOptions(st), extinction: st.extinction,
-      selection: info.selection, time, ahead, up: st.up, zscale: st.zscale } as const;
-  }
-
   private async runShade(job: ShadeJob): Promise<void> {
     if (this.disposed || !this.info) return;
     const info = this.info;
     const time = Math.min(this.state.time, info.times - 1);
     try {
-      const reply = await this.worker.request({ type: 'shade', ...this.shadeParams(info, time, job.half, this.aheadCount()),
+      const reply = await this.worker.request({ type: 'shade', ...shadeParams(this.state, info, time, job.half, this.aheadCount()),
         ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
           : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
@@ -576,7 +545,7 @@ export class CloudView extends EventTarget {
       background: physical ? this.backgroundRadiance : this.background,
       medium: physical ? { light: this.lastUpload!.light, sigmaT: this.lastUpload!.sigmaT, ...scattering(st, this.info?.optics), ms: this.lastUpload!.gpu && st.ms === 'volume' ? true : st.ms, ambient: st.ambient } : undefined,
       exposure: physical ? this.followingExposure() : st.exposure,
-      sky: physical && st.sky ? this.sky() : undefined }, w, h);
+      sky: physical && st.sky ? skyFor(st) : undefined }, w, h);
     // drawNow: one pixel read back waits for the GPU, so its time is the frame's, not the call's.
     // A page frame never waits (a readback per frame stalls a GPU's pipeline): the frame timer
     // reads a GPU timer query frames later, or takes the time since the last frame.
@@ -606,7 +575,7 @@ export class CloudView extends EventTarget {
       lightColor: st.color, lightIntensity: st.intensity, background: this.backgroundRadiance };
     const { albedo, g } = scattering(st, info.optics);
     const width = Math.max(1, Math.ceil(w / 2)), height = Math.max(1, Math.ceil(h / 2));
-    const body = { shade: this.shadeParams(info, time, false, 0), view, albedo, g, ambient: st.ambient, width, height,
+    const body = { shade: shadeParams(st, info, time, false, 0), view, albedo, g, ambient: st.ambient, width, height,
       seed: PATHTRACE_DEFAULTS.seed, maxSpp: PATHTRACE_MAX_SPP };
     // The generation: the same file loaded again is new data.
     return { type: 'pathtrace', key: JSON.stringify([this.generation, body]), ...body, batchMs: this.pathtraceBatchMs };
