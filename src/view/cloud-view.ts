@@ -4,12 +4,15 @@
 // <cloud-view> use it. A file with several variables shows one (or a sum) at a time; a time
 // series (a file's time axis, or several files) shows one step, and plays.
 // Its parts: the worker client (worker-client.ts), input (orbit-controls.ts), playback
-// (player.ts), the path-traced still (pathtrace-still.ts), load inputs (load-input.ts) and frame
-// timing (frame-timer.ts); it keeps what to re-shade, when it is ready, and drawing.
+// (player.ts), the path-traced still (pathtrace-still.ts), load inputs (load-input.ts), frame
+// timing and statistics (frame-timer.ts, frame-stats.ts), what a shade depends on
+// (shade-request.ts), the light's exposure and sky (lighting.ts), the first camera
+// (first-camera.ts), the GPU sweep while a field changes (gpu-shading.ts). It keeps loading
+// and variable selection, when to re-shade, when it is ready, and drawing.
 import { radianceShownAs } from '../sky/sky-colours.js';
 import { PATHTRACE_DEFAULTS, type Light, type Medium, type RenderView } from '../core/cloudview.js';
 import { VolumeRenderer } from '../render/renderer.js';
-import { FrameTimer, type FrameTimeSource } from './frame-timer.js';
+import { FrameTimer } from './frame-timer.js';
 import { chooseSlices, type SliceChoice } from '../render/slices.js';
 import { distance, type Camera, type Vec3 } from '../render/camera.js';
 import { DEFAULT_STATE, opticsOptions, scattering, type ViewState } from './state.js';
@@ -25,6 +28,7 @@ import { PATHTRACE_MAX_SPP, PathtraceStill, type PathtraceRequest, type TracedIm
 import { OrbitControls } from './orbit-controls.js';
 import { Player } from './player.js';
 import { GpuShading } from './gpu-shading.js';
+import { emptyStats, recordFrame, type ViewStats } from './frame-stats.js';
 import { followingExposure, skyFor } from './lighting.js';
 import { shadeKey, shadeParams } from './shade-request.js';
 import { firstCamera } from './first-camera.js';
@@ -64,28 +68,7 @@ export const PLAY_SPEEDS = [0.5, 1, 2, 4, 8] as const;
 /** Most steps shaded ahead of the one shown (the worker caches at most 8 steps, 512 MB). */
 const MAX_AHEAD = 7;
 
-export interface ViewStats {
-  /** Median frame time over the last second, ms, of the kind frameSource names (src/view/frame-timer.ts). */
-  frameMs: number;
-  /** 'gpu': the GPU time of the draw (EXT_disjoint_timer_query_webgl2); 'frame': the time from one
-   * requestAnimationFrame frame to the next (without that extension). */
-  frameSource: FrameTimeSource;
-  /** 1000 / frameMs with frameSource 'frame'; 0 with 'gpu' (a GPU time is not a frame rate). */
-  fps: number;
-  shadeMs: number;
-  shadeHalf: boolean;
-  /** The last shade swept the light on the GPU (shadeMs: the time to queue its passes). */
-  shadeGpu: boolean;
-  slices: number;
-  lod: 0 | 1;
-  textureBytes: number;
-  dims: [number, number, number] | null;
-  /** The step shown of a time series (null without one); cached: it was shaded ahead. */
-  step: { time: number; times: number; cached: boolean } | null;
-  /** The path-traced still on screen (null: the real-time image): its samples per pixel, the
-   * cap it stops at and its size (half the canvas). */
-  pathtrace: { spp: number; maxSpp: number; width: number; height: number } | null;
-}
+export type { ViewStats } from './frame-stats.js';
 
 type ShadeJob = { generation: number; half: boolean };
 
@@ -95,7 +78,7 @@ export class CloudView extends EventTarget {
   readonly canvas: HTMLCanvasElement;
   state: ViewState;
   info: LoadedInfo | null = null;
-  readonly stats: ViewStats = { frameMs: 0, frameSource: 'frame', fps: 0, shadeMs: 0, shadeHalf: false, shadeGpu: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null };
+  readonly stats: ViewStats = emptyStats();
   /** The (selection, time) on screen: what the last shade that was drawn showed. */
   shown: { selection: string; time: number } | null = null;
 
@@ -552,13 +535,7 @@ export class CloudView extends EventTarget {
     if (frameTime === undefined) this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, new Uint8Array(4));
     else this.timer.end(frameTime);
     const ms = performance.now() - t0;
-    this.stats.frameMs = this.timer.median(frameTime ?? performance.now());
-    this.stats.frameSource = this.timer.source;
-    this.stats.fps = this.timer.source === 'frame' && this.stats.frameMs > 0 ? 1000 / this.stats.frameMs : 0;
-    this.stats.slices = choice.slices;
-    this.stats.lod = choice.lod;
-    this.stats.textureBytes = this.renderer.textureBytes;
-    this.stats.dims = this.lastUpload?.dims ?? null;
+    recordFrame(this.stats, this.timer, frameTime ?? performance.now(), choice, this.renderer.textureBytes, this.lastUpload?.dims ?? null);
     this.emit('frame', { ms: this.stats.frameMs, source: this.stats.frameSource, slices: choice.slices, lod: choice.lod });
     return ms;
   }
