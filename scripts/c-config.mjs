@@ -40,3 +40,7 @@ CORE_HEADERS.push('inflate.h');
 CORE_SOURCES.push('les/les.c', 'les/les_math.c', 'les/fft.c', 'les/thermo.c', 'les/advection.c', 'les/diffusion.c',
   'les/pressure.c', 'les/forcing.c', 'les/cases.c', 'les/stats.c');
 CORE_HEADERS.push('les/les.h', 'les/les_internal.h');
+
+// ---- separate clouds: connected components and their boxes (wasm/clouds.c) ----
+CORE_SOURCES.push('clouds.c');
+CORE_HEADERS.push('clouds.h');

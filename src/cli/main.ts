@@ -9,7 +9,8 @@ import { render } from './commands/render.js';
 import { simulate } from './commands/simulate.js';
 
 export const USAGE = `usage:
-  cloudview info FILE [--json] [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
+  cloudview info FILE [--json] [--clouds [--connectivity 6|26 (26)] [--threshold T (0)]]
+                  [--dims NX,NY,NZ --type float32|uint8|uint16 [--endian little|big]]
   cloudview shade FILE [--light X,Y,Z | --sun X,Y,Z|auto] [--model thesis|thesis-physical|physical|exact]
                   [--order quick|radix|slab (thesis models)] [--sigma-t S (30)] [--step H (0.25, exact)]
                   [--field intensity|transmittance] [-o OUT.nrrd] [--json] [--dims ... --type ...]
