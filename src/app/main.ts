@@ -115,7 +115,7 @@ simPanel.attachGround($('view'), (x, y) => view.pickGround(x, y));
 function startSimulation(src: string): void {
   try {
     const setup = parseSimSrc(src);
-    simulation.reset(setup.caseName === 'thermal' ? { ...setup, sources: [{ x: 800, y: 800, radius: 200, heatFlux: 0.4, moistureFlux: 2e-4 }] } : setup);
+    simulation.reset(setup); // the case's own sources unless the link names some
     simulation.start(SIM_DEFAULT_SPEED);
   } catch (e) {
     showError((e as Error).message);

@@ -13,5 +13,5 @@ export type ToSim =
 
 export type FromSim =
   | { type: 'field'; ql: Float32Array; dims: [number, number, number]; spacing: [number, number, number];
-      stats: Omit<SimStats, 'profiles'>; stepsPerSecond: number; running: boolean }
+      stats: Omit<SimStats, 'profiles'>; stepsPerSecond: number; running: boolean; sources: SimSource[] }
   | { type: 'error'; message: string };

@@ -29,7 +29,7 @@ function send(): void {
   const rate = recent.length > 1 ? (1000 * (recent.length - 1)) / (recent[recent.length - 1] - recent[0] || 1) : 0;
   inFlight = true;
   dirty = false;
-  scope.postMessage({ type: 'field', ql, dims: sim.dims, spacing: sim.spacing, stats, stepsPerSecond: rate, running }, [ql.buffer]);
+  scope.postMessage({ type: 'field', ql, dims: sim.dims, spacing: sim.spacing, stats, stepsPerSecond: rate, running, sources: sim.sources() }, [ql.buffer]);
 }
 
 function fail(e: unknown): void {

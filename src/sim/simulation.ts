@@ -19,6 +19,7 @@ export interface LesExports {
   cv_les_field(state: number, which: number, out: number): number;
   cv_les_stats(state: number, out: number): number;
   cv_les_set_sources(state: number, count: number, sources: number): number;
+  cv_les_sources(state: number, out: number): number;
   cv_les_hash(state: number): bigint;
   cv_les_error_name(code: number): number;
 }
@@ -160,6 +161,14 @@ export class Simulation {
     sources.forEach((q, i) => a.set([q.x, q.y, q.radius, q.heatFlux, q.moistureFlux], 5 * i));
     const rc = this.x.cv_les_set_sources(this.state, sources.length, p);
     if (rc !== 0) throw new SimulationError(`sources: ${this.errorName(rc)} (radius > 0 m, heat flux 0..2 K m/s, moisture flux 0..0.002 m/s)`);
+  }
+
+  /** The surface sources in use (the case's own until setSources). */
+  sources(): SimSource[] {
+    this.check();
+    const n = this.x.cv_les_sources(this.state, this.scratch);
+    const a = new Float64Array(this.x.memory.buffer, this.scratch, 5 * Math.max(0, n));
+    return Array.from({ length: Math.max(0, n) }, (_, i) => ({ x: a[5 * i], y: a[5 * i + 1], radius: a[5 * i + 2], heatFlux: a[5 * i + 3], moistureFlux: a[5 * i + 4] }));
   }
 
   /** FNV-1a hash of the prognostic fields (determinism checks). */

@@ -262,6 +262,16 @@ int32_t cv_les_set_sources(void *state, int32_t count, const double *src) {
     return CV_LES_OK;
 }
 
+int32_t cv_les_sources(const void *state, double *out) {
+    const les_state *s = state_of((void *)state);
+    if (!s) return CV_LES_ERR_STATE;
+    for (int32_t c = 0; c < s->nsources; c++) {
+        const les_source *d = &s->sources[c];
+        out[5 * c] = d->x; out[5 * c + 1] = d->y; out[5 * c + 2] = d->radius; out[5 * c + 3] = d->wthl; out[5 * c + 4] = d->wqt;
+    }
+    return s->nsources;
+}
+
 uint64_t cv_les_hash(const void *state) {
     const les_state *s = state_of((void *)state);
     if (!s) return 0;

@@ -98,6 +98,10 @@ CV_LES_EXPORT(cv_les_heights) int32_t cv_les_heights(const void *state, double *
 #define CV_LES_MAX_SOURCES 16
 CV_LES_EXPORT(cv_les_set_sources) int32_t cv_les_set_sources(void *state, int32_t count, const double *sources);
 
+/* The current surface sources (5 values each, as cv_les_set_sources takes them) into
+ * out[5 CV_LES_MAX_SOURCES]; returns their count (or CV_LES_ERR_STATE). */
+CV_LES_EXPORT(cv_les_sources) int32_t cv_les_sources(const void *state, double *out);
+
 /* FNV-1a 64-bit hash of the prognostic fields' bits (determinism tests). */
 CV_LES_EXPORT(cv_les_hash) uint64_t cv_les_hash(const void *state);
 

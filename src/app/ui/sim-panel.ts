@@ -3,6 +3,7 @@
 import { el, labelled, select } from './dom.js';
 import type { PageSimulation, SimStatus } from '../simulate.js';
 import { SIM_DEFAULT_SEED, SIM_DEFAULT_SIZE, type SimCase } from '../../sim/simulation.js';
+import { sourceOf } from '../../sim/sim-src.js';
 
 const SPEEDS: readonly (readonly [string, string])[] = [['10', '10 steps/s'], ['0', 'as fast as it goes'], ['2', '2 steps/s']];
 /** The speed a simulation starts at: a thermal's cumulus forms in about 15 s of wall time. */
@@ -16,10 +17,11 @@ export class SimPanel {
   private stepBtn = el('button', { type: 'button', text: 'Step' });
   private resetBtn = el('button', { type: 'button', text: 'Reset' });
   private speed = select(SPEEDS, String(SIM_DEFAULT_SPEED));
-  private srcX = el('input', { type: 'number', min: 0, max: 1600, step: 50, value: 800 });
-  private srcY = el('input', { type: 'number', min: 0, max: 1600, step: 50, value: 800 });
-  private srcR = el('input', { type: 'number', min: 50, max: 800, step: 25, value: 200 });
-  private srcHeat = el('input', { type: 'number', min: 0, max: 2, step: 0.05, value: 0.4 });
+  // filled from the simulation's sources (update)
+  private srcX = el('input', { type: 'number', min: 0, step: 50 });
+  private srcY = el('input', { type: 'number', min: 0, step: 50 });
+  private srcR = el('input', { type: 'number', min: 50, max: 800, step: 25 });
+  private srcHeat = el('input', { type: 'number', min: 0, max: 2, step: 0.05 });
   private sourceBox: HTMLElement;
 
   /** Double-click on the ground places the thermal's source there (pick: CloudView.pickGround). */
@@ -55,14 +57,13 @@ export class SimPanel {
 
   private source() {
     const num = (i: HTMLInputElement, lo: number, hi: number) => Math.min(hi, Math.max(lo, Number(i.value) || 0));
-    const heat = num(this.srcHeat, 0, 2);
-    return { x: num(this.srcX, 0, 1600), y: num(this.srcY, 0, 1600), radius: num(this.srcR, 50, 800), heatFlux: heat, moistureFlux: Math.min(2e-3, heat * 5e-4) };
+    return sourceOf(num(this.srcX, 0, 1e5), num(this.srcY, 0, 1e5), num(this.srcR, 50, 800), num(this.srcHeat, 0, 2));
   }
 
   private reset(): void {
     const caseName = this.caseSel.value as SimCase;
     this.sim.reset({ caseName, size: SIM_DEFAULT_SIZE[caseName], seed: this.sim.status?.setup.seed ?? SIM_DEFAULT_SEED,
-      ...(caseName === 'thermal' ? { sources: [this.source()] } : {}) });
+      ...(caseName === 'thermal' && this.sim.status?.setup.sources ? { sources: this.sim.status.setup.sources } : {}) });
   }
 
   update(s: SimStatus | null): void {
@@ -71,5 +72,11 @@ export class SimPanel {
     this.caseSel.value = s.setup.caseName;
     this.runBtn.textContent = s.running ? 'Pause' : 'Start';
     this.sourceBox.hidden = s.setup.caseName !== 'thermal';
+    // the inputs show the simulation's first source (the case's own until one is placed)
+    const q = s.field?.sources[0];
+    if (q && document.activeElement?.parentElement?.parentElement !== this.sourceBox) {
+      this.srcX.value = String(+q.x.toFixed(1)); this.srcY.value = String(+q.y.toFixed(1));
+      this.srcR.value = String(+q.radius.toFixed(1)); this.srcHeat.value = String(+q.heatFlux.toFixed(3));
+    }
   }
 }
