@@ -2,7 +2,7 @@
  * cloudview core: the C API.
  *
  * Flat, prefixed, caller-owned memory, integer error codes. The same source builds to
- * WebAssembly (no imports) and natively. See README.md "The model" for the equations.
+ * WebAssembly (no imports) and natively. See docs/models.md for the equations.
  *
  * Grid convention: nx, ny, nz voxels, value index i + nx*(j + ny*k) (x fastest).
  * World frame: the grid is a box centred at the origin whose longest side is 2. Every shading
@@ -105,7 +105,7 @@ int32_t cv_shade_thesis_physical(const float *density, int32_t nx, int32_t ny, i
                                  float *intensity, void *work, size_t work_bytes);
 
 /* The blur term B_K of eq. 2 for one world-space point, with the clamp documented in
- * README.md (identical to eq. 2 wherever 1.5*theta <= 60 degrees). Exposed for tests. */
+ * docs/models.md (identical to eq. 2 wherever 1.5*theta <= 60 degrees). Exposed for tests. */
 CV_API(cv_thesis_blur)
 double cv_thesis_blur(int32_t light_kind, double lx, double ly, double lz,
                       double kx, double ky, double kz);
@@ -470,7 +470,7 @@ int32_t cv_pathtrace_slab(double tau, double albedo, double g, double mu0, uint3
  * albedo * power * max(0, M0 + M1 . w) (M1 a world-frame vector); the renderer adds the
  * forward-scattered beam E(x) (T* - T) p(cos, g_b) itself (from T).
  *
- * Model (delta-isotropic diffusion; details and equations in wasm/multiscatter.c and README.md
+ * Model (delta-isotropic diffusion; details and equations in wasm/multiscatter.c and docs/models.md
  * "Multiple scattering volume"): forward fraction f = max(g, 0); reduced beam
  * T* = T^(1 - albedo f) (T: the caller's transmittance, e.g. cv_shade_physical's); diffusion
  *   -div(D grad phi) + sigma_a phi = sigma_t rho albedo (1 - f) e(x) T*,

@@ -58,11 +58,11 @@
  * cells enclosed by the cloud are a medium at the sigma_tr floor (light crosses a hole).
  *
  * Cost (wasm, one thread, measured on a loaded machine where cv_shade_physical took 24 ms at
- * 128^3; README.md "Multiple scattering volume"): 128^3 procedural cloud 146 to 203 ms at level 1
+ * 128^3; docs/models.md "Multiple scattering volume"): 128^3 procedural cloud 146 to 203 ms at level 1
  * and 4 cycles, 75 ms at level 2; the Disney cloud (126x86x154) 85 ms at level 1; 64^3 21 ms at
  * level 1, 115 ms at level 0. Work memory 28 to 36 bytes per solve cell over all levels: about
  * 41 bytes per voxel at level 0, 5 at level 1, 0.7 at level 2, plus the 8-byte-per-voxel output.
- * Accuracy against the path tracer: README.md.
+ * Accuracy against the path tracer: docs/models.md and docs/benchmarks.md.
  */
 #include <math.h>
 #include <string.h>

@@ -1,7 +1,7 @@
 // The CLI's light when neither --light nor --sun X,Y,Z is given (or --sun auto): the sun at the
 // file's place and the time of the --time step (src/sky/), converted to the world frame, else
 // a sun 45 degrees high from the south-west. Used by shade and render.
-import type { Light } from '../core/cloudview.js';
+import type { Light } from '../core/scene.js';
 import { GridError, upAxisOf } from '../formats/grid.js';
 import { fileTimePlace } from '../sky/file-time-place.js';
 import { type SunChoice, defaultSun, describeSun, enuToWorld, sunForStep } from '../sky/sun-light.js';

@@ -1,7 +1,7 @@
 // The grid as shade and render use it: uneven vertical levels resampled onto an even grid, and
 // the voxel spacing in true proportions (the file's per-axis spacing), optionally with the
 // vertical (z) axis exaggerated, or cubic voxels with --cubic (the layout before spacing).
-import type { Spacing } from '../core/cloudview.js';
+import type { Spacing } from '../core/scene.js';
 import { spacingIsValid } from '../core/voxel-size.js';
 import type { Grid } from '../formats/grid.js';
 import { resampleLevels } from '../formats/resample.js';

@@ -1,5 +1,6 @@
 // The shading models behind one call, for the CLI, the page's worker and the benchmark.
-import type { Core, Light, Order, Spacing } from './cloudview.js';
+import type { Core } from './cloudview.js';
+import type { Light, Order, Spacing } from './scene.js';
 
 /** thesis: the 2004 method; thesis-physical: its scheme with Beer-Lambert weights; physical:
  * O(n) propagation toward the light; exact: the ray-marched reference. */

@@ -43,6 +43,11 @@ export interface RenderView {
   background?: readonly [number, number, number];
 }
 
+/** Most pixels cv_render draws in one call (CV_RENDER_MAX_PIXELS). */
+export const RENDER_MAX_PIXELS = 2 ** 26;
+/** Most slices per box diagonal (CV_RENDER_MAX_SLICES). */
+export const RENDER_MAX_SLICES = 4000;
+
 export const RENDER_DEFAULTS = {
   up: [0, 0, 1] as const,
   fovDeg: 50,

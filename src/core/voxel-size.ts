@@ -1,7 +1,7 @@
 // World voxel sizes from a grid's per-axis spacing, as cv_voxel_sizes computes them in the core:
 // the box's longest side is 2 world units; cubic voxels give 2 / max(nx, ny, nz) on every axis.
 // The renderer, the camera framing and the CPU reference all place the grid with this.
-import type { Spacing } from './cloudview.js';
+import type { Spacing } from './scene.js';
 
 export type Vec3 = [number, number, number];
 
@@ -26,6 +26,20 @@ export function voxelSizes(dims: readonly [number, number, number], spacing?: Sp
 export function boxHalf(dims: readonly [number, number, number], spacing?: Spacing): Vec3 {
   const h = voxelSizes(dims, spacing);
   return [(dims[0] * h[0]) / 2, (dims[1] * h[1]) / 2, (dims[2] * h[2]) / 2];
+}
+
+/**
+ * The world box of inclusive voxel bounds [i0, j0, k0, i1, j1, k1] (formats/grid.ts
+ * voxelBounds), each side moved out by `grow` voxels and clipped to the grid's box: grow 0 is the
+ * voxels' own faces (the camera framing); the renderer skips to grow 0.5, out to the
+ * neighbouring voxels' centres, as far as trilinear sampling carries a density.
+ */
+export function worldBox(bounds: readonly number[], dims: readonly [number, number, number], spacing?: Spacing,
+  grow = 0): { min: Vec3; max: Vec3 } {
+  const h = voxelSizes(dims, spacing);
+  const lo = (a: number) => Math.max(-dims[a] * h[a] / 2, (bounds[a] - grow) * h[a] - dims[a] * h[a] / 2);
+  const hi = (a: number) => Math.min(dims[a] * h[a] / 2, (bounds[a + 3] + 1 + grow) * h[a] - dims[a] * h[a] / 2);
+  return { min: [lo(0), lo(1), lo(2)], max: [hi(0), hi(1), hi(2)] };
 }
 
 /**

@@ -117,15 +117,25 @@ export function densityOf(grid: Pick<Grid, 'data' | 'valueType'>): Float32Array 
   return out;
 }
 
-/** Inclusive voxel bounds [i0, j0, k0, i1, j1, k1] of the values that are finite and > 0, or null. */
-export function nonEmptyBox(data: Float32Array, dims: readonly [number, number, number]): [number, number, number, number, number, number] | null {
+/** Inclusive voxel bounds [i0, j0, k0, i1, j1, k1]. */
+export type VoxelBounds = [number, number, number, number, number, number];
+
+/**
+ * Inclusive voxel bounds of the filled voxels, or null when none is. Voxel idx (x fastest) is
+ * values[stride * idx]; filled 'positive': finite and > 0 (a file's values), 'nonzero': anything
+ * but 0 (texels: RG8 bytes or RG16F bits, where 0 in the first channel is density 0). The one
+ * scan behind nonEmptyBox and the renderer's box to skip to (with core/voxel-size.ts worldBox).
+ */
+export function voxelBounds(values: ArrayLike<number>, dims: readonly [number, number, number], stride = 1,
+  filled: 'positive' | 'nonzero' = 'positive'): VoxelBounds | null {
   const [nx, ny, nz] = dims;
+  const nonzero = filled === 'nonzero';
   const lo = [nx, ny, nz], hi = [-1, -1, -1];
   for (let k = 0, idx = 0; k < nz; k++) {
     for (let j = 0; j < ny; j++) {
       for (let i = 0; i < nx; i++, idx++) {
-        const v = data[idx];
-        if (!(v > 0) || v === Infinity) continue;
+        const v = values[stride * idx];
+        if (v === 0 || (!nonzero && (!(v > 0) || v === Infinity))) continue;
         if (i < lo[0]) lo[0] = i;
         if (i > hi[0]) hi[0] = i;
         if (j < lo[1]) lo[1] = j;
@@ -136,6 +146,11 @@ export function nonEmptyBox(data: Float32Array, dims: readonly [number, number, 
     }
   }
   return hi[0] < 0 ? null : [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]];
+}
+
+/** Inclusive voxel bounds [i0, j0, k0, i1, j1, k1] of the values that are finite and > 0, or null. */
+export function nonEmptyBox(data: Float32Array, dims: readonly [number, number, number]): VoxelBounds | null {
+  return voxelBounds(data, dims);
 }
 
 /** The up axis a file's format implies: OpenVDB, NanoVDB and Mitsuba are y-up (and a sidecar's

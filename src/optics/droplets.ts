@@ -1,7 +1,7 @@
 // Cloud particles' optics at visible wavelengths, in the geometric-optics limit (size parameter
 // 2 pi r / lambda ~ 100 for 10 micron droplets): extinction efficiency 2, so
 //   beta = 3 W / (2 rho_p r_eff)   [1/m]   (W: condensate content in kg/m^3)
-// (Hansen & Travis 1974; Stephens 1978). Defaults documented in README "Physical optics".
+// (Hansen & Travis 1974; Stephens 1978). Defaults documented in docs/models.md "Physical optics".
 import type { Phase } from './quantity.js';
 
 /** Densities of liquid water and of ice (kg/m^3). */

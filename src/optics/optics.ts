@@ -192,7 +192,7 @@ export function modelExtinction(beta: Grid, upAxis: 0 | 1 | 2 = 2): ModelExtinct
 /**
  * Metres per world unit along the up axis, for the grid as the core lays it out (`spacing` the
  * core gets, possibly exaggerated; undefined = cubic voxels) with `metres` the true spacing.
- * With a vertical exaggeration the vertical optical depth stays physical (README).
+ * With a vertical exaggeration the vertical optical depth stays physical (docs/models.md, "Physical optics").
  */
 export function metresPerWorldUnit(dims: readonly number[], metres: readonly number[], spacing: readonly number[] | undefined, upAxis: 0 | 1 | 2 = 2): number {
   const s = spacing ?? [1, 1, 1];

@@ -4,7 +4,7 @@
 // middle or ctrl drag (and two fingers) pans, and WASDQE fly and the arrow keys look, applied
 // each frame by update(). dispose() removes every listener.
 import { distance, fly, look, orbit, pan, rotate, zoom, basis, cross, normalize, type Camera, type Vec3 } from '../render/camera.js';
-import type { Light } from '../core/cloudview.js';
+import type { Light } from '../core/scene.js';
 
 /** What the controls move: the view's camera and light. */
 export interface ControlsTarget {

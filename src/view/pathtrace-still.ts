@@ -3,7 +3,7 @@
 // samples when none is in flight and the still is not done (at most one batch at a time; a key
 // the worker failed on is not asked again), keeps the running mean it returns, and tone-maps it
 // for the screen when the exposure changes.
-import type { Light } from '../core/cloudview.js';
+import type { Light } from '../core/scene.js';
 import { toneMapRgb8 } from '../render/tonemap.js';
 import type { ToWorker } from './protocol.js';
 import type { WithoutId, WorkerClient } from './worker-client.js';

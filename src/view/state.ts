@@ -2,8 +2,7 @@
 // #src=samples/wdas_cloud.nrrd&light=40,30,10&camera=0,-4,2. Nothing read from a URL is
 // trusted: every value is validated, and a bad one falls back to its default with a notice.
 import { isSimSrc, parseSimSrc } from '../sim/sim-src.js';
-import type { Light, Order } from '../core/cloudview.js';
-import { ORDERS } from '../core/cloudview.js';
+import { MEDIUM_DEFAULTS, ORDERS, RENDER_DEFAULTS, type Light, type Order } from '../core/scene.js';
 import { DEFAULT_TF, formatTransfer, parseTransfer, type TransferFunction } from './transfer.js';
 import type { Vec3 } from '../render/camera.js';
 
@@ -78,23 +77,25 @@ export interface ViewState {
   zscale: number;
 }
 
+// Where the page shows what the core draws by default, the value is the core's (src/core/scene.ts:
+// MEDIUM_DEFAULTS, RENDER_DEFAULTS); the rest are the page's own choices.
 export const DEFAULT_STATE: ViewState = {
   src: 'sample:procedural',
   // The default sun (src/sky/sun-light.ts), which the file's sun replaces when it knows one.
   light: { kind: 'directional', xyz: enuToWorld(defaultSun(null).enu, 'z') },
   lightAuto: true,
   color: [1, 0.97, 0.92],
-  intensity: 1,
+  intensity: RENDER_DEFAULTS.lightIntensity,
   camera: [2.6, -3.2, 1.2],
   target: [0, 0, 0],
   up: 'z',
-  fov: 50,
+  fov: RENDER_DEFAULTS.fovDeg,
   model: 'physical',
   order: 'radix',
   slices: 'auto',
   lod: true,
   jitter: -1,
-  sigmaT: 30,
+  sigmaT: MEDIUM_DEFAULTS.sigmaT,
   optics: 'auto',
   extinction: 1,
   reff: null,
@@ -103,7 +104,7 @@ export const DEFAULT_STATE: ViewState = {
   albedo: null,
   g: null,
   ms: 'volume',
-  ambient: 0.15,
+  ambient: MEDIUM_DEFAULTS.ambient,
   exposure: 2,
   sky: true,
   ground: false,

@@ -121,6 +121,6 @@ test('as the point light recedes, results converge to the directional light', as
   }
   // Along an axis or a diagonal, neighbours exactly perpendicular to the light tie for the
   // sun (neither is upstream) but never for a point light, however far: there the limit is
-  // not the sun's result (see README, "Far lights"). Reported, not asserted.
+  // not the sun's result (see docs/models.md, "Far lights"). Reported, not asserted.
   t.diagnostic('max |point - directional| by distance:\n' + report.join('\n'));
 });

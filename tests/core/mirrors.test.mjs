@@ -59,3 +59,17 @@ test('VIEW and MEDIUM are the header\'s offsets, and the arrays are packed by th
   assert.deepEqual([m[M.KIND], m[M.LIGHT], m[M.LIGHT + 1], m[M.LIGHT + 2], m[M.SIGMA_T], m[M.ALBEDO], m[M.G], m[M.POWER], m[M.MS],
     m[M.OCTAVES], m[M.OCTAVE_A], m[M.OCTAVE_B], m[M.OCTAVE_C], m[M.AMBIENT], m[M.AO]], [0, 7, 8, 9, 11, 0.5, 0.3, 12, 2, 3, 0.1, 0.2, 0.3, 0.4, 5]);
 });
+
+test('ORDER_CODE and the scene\'s constants are the header\'s, and the binding re-exports src/core/scene.ts', async () => {
+  const scene = await import(join(root, 'dist', 'core', 'scene.js'));
+  const codes = Object.fromEntries(Object.entries(scene.ORDER_CODE).map(([k, v]) => [k.toUpperCase(), v]));
+  assert.deepEqual(codes, headerEnum('CV_ORDER'));
+  assert.deepEqual([...scene.ORDERS], Object.keys(scene.ORDER_CODE));
+  const define = (name) => Number(new RegExp(`#define ${name} (\\S+)`).exec(header)[1]);
+  assert.equal(scene.MEDIUM_MAX_OCTAVES, define('CV_MEDIUM_MAX_OCTAVES'));
+  assert.equal(scene.MEDIUM_MIN_R2, define('CV_MEDIUM_MIN_R2'));
+  assert.equal(scene.MS_BEAM_G, define('CV_MS_BEAM_G'));
+  assert.equal(scene.RENDER_MAX_SLICES, define('CV_RENDER_MAX_SLICES'));
+  assert.equal(scene.RENDER_MAX_PIXELS, 2 ** Number(/#define CV_RENDER_MAX_PIXELS \(1 << (\d+)\)/.exec(header)[1]));
+  for (const [name, value] of Object.entries(scene)) assert.equal(cv[name], value, `cloudview.js re-exports ${name}`);
+});

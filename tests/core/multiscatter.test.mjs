@@ -36,7 +36,7 @@ test('shadeMultiscatter: (M0, M1 vector) per voxel, balanced, level and cycles d
   const h = c.shadeMultiscatter(d, T, dims, light, 200, 0.999, 0.85, { level: 1, cycles: 6 });
   let a = 0, b = 0;
   for (let i = 0; i < d.length; i++) if (d[i] > 0) { a += r.multiscatter[4 * i]; b += h.multiscatter[4 * i]; }
-  // level 1 is brighter (its coarse boundary cells sit deeper; README: 9 % RMS at 128^3, more here at 16^3)
+  // level 1 is brighter (its coarse boundary cells sit deeper; docs/models.md: 9 % RMS at 128^3, more here at 16^3)
   assert.ok(b > a && b < 1.5 * a, `level 1 mean ${b} vs level 0 ${a}`);
   assert.ok(h.peakBytes < r.peakBytes);
 });

@@ -6,7 +6,8 @@
 import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import type { Core, Light, Order } from '../../core/cloudview.js';
+import type { Core } from '../../core/cloudview.js';
+import { ORDER_CODE, type Light, type Order } from '../../core/scene.js';
 import { quantizeHalf } from '../../render/half.js';
 import { toneMapRgb8 } from '../../render/tonemap.js';
 import { downsample2, upsampleTrilinear } from '../../formats/downsample.js';
@@ -78,8 +79,6 @@ export function sampleVoxels(density: Float32Array, count: number, seed = 11): U
   }
   return Uint32Array.from(nonEmpty.slice(0, count)).sort();
 }
-
-const ORDER_CODE: Record<Order, number> = { quick: 0, radix: 1, slab: 2 };
 
 function nativeMs(o: ModelBenchOptions, file: string, g: BenchGrid, v: Variant | 'floor', dims = g.dims, repeats = o.repeats): number | null {
   if (!o.native) return null;

@@ -18,7 +18,8 @@ import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { createHash } from 'node:crypto';
 import { fileURLToPath } from 'node:url';
 import { join, basename } from 'node:path';
-import type { Core, Light, Medium, RenderView, Spacing } from '../../core/cloudview.js';
+import type { Core } from '../../core/cloudview.js';
+import type { Light, Medium, RenderView, Spacing } from '../../core/scene.js';
 import { upAxisOf } from '../../formats/grid.js';
 import { voxelSizes } from '../../core/voxel-size.js';
 import { quantizeHalf, quantizeHalfSigned } from '../../render/half.js';
@@ -454,7 +455,7 @@ export async function benchPathtrace(argv: readonly string[], out: Output): Prom
     const upVec: Vec3 = upAxis === 'z' ? [0, 0, 1] : [0, 1, 0];
     // The camera frames the non-empty voxels' box tightly.
     const h = voxelSizes(dims, spacing);
-    const bbox = core.buildBricks(density, dims).bbox;
+    const { bbox, bricks } = core.buildBricks(density, dims);
     if (!bbox) { out.line(`pathtrace bench: ${cloud.name} is empty, skipped`); continue; }
     const lo: Vec3 = [0, 1, 2].map((a) => (bbox[a] - dims[a] / 2) * h[a]) as Vec3;
     const hi: Vec3 = [0, 1, 2].map((a) => (bbox[a + 3] + 1 - dims[a] / 2) * h[a]) as Vec3;
@@ -466,7 +467,6 @@ export async function benchPathtrace(argv: readonly string[], out: Output): Prom
     const majorants = core.pathtraceMajorants(density, dims);
     const tau = primaryOpticalDepth(density, dims, spacing, sigmaT, eye, target, upVec, FOV_DEG, W, H);
     const mask = Uint8Array.from(tau, (t) => (t > CLOUD_TAU ? 1 : 0));
-    const bricks = core.buildBricks(density, dims).bricks;
     cloudInfo.push({ name: cloud.name, file: cloud.rel ?? cloud.file, dims, spacing: spacing ?? null,
       optics: field.optics.optics, sigmaT, albedo: ALBEDO, g: G, tauMaxVertical: field.tauMax, betaMaxPerKm: field.betaMaxPerM === null ? null : field.betaMaxPerM * 1000,
       camera: { eye, target, up: upVec, fovDeg: FOV_DEG }, slices, maxPrimaryTau: Math.max(...tau) });

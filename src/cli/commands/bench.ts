@@ -7,15 +7,14 @@ import { fileURLToPath } from 'node:url';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { proceduralCloud } from '../../formats/procedural.js';
-import { ORDERS, MEDIUM_DEFAULTS, type Core, type Light, type Order } from '../../core/cloudview.js';
+import type { Core } from '../../core/cloudview.js';
+import { ORDERS, ORDER_CODE, MEDIUM_DEFAULTS, type Light, type Order } from '../../core/scene.js';
 import { benchGrid, fastPathRows, modelsTable, sliceRows, type BenchGrid, type ModelBenchOptions, type ModelRow } from '../bench/models.js';
 import { paretoFront, plot, type Series } from '../bench/svg.js';
 import { benchPathtrace, wantsPathtraceSuite } from '../bench/pathtrace.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, UsageError } from '../args.js';
 import type { Output } from '../output.js';
-
-const ORDER_CODE: Record<Order, number> = { quick: 0, radix: 1, slab: 2 };
 
 export function median(xs: readonly number[]): number {
   const s = [...xs].sort((a, b) => a - b);

@@ -8,7 +8,7 @@
 // (pixel for pixel). .pfm is linear radiance, .png the physical path's tone map. --json adds
 // spp, seed, maxDepth, ms, capped paths and a noise estimate from the per-pixel second moments.
 import { writeFile } from 'node:fs/promises';
-import { PATHTRACE_DEFAULTS, type RenderView } from '../../core/cloudview.js';
+import { PATHTRACE_DEFAULTS, type RenderView } from '../../core/scene.js';
 import { loadCore } from '../load-core.js';
 import { parseArgs, UsageError, type ParsedArgs } from '../args.js';
 import { INPUT_FLAGS, readInput } from '../input.js';

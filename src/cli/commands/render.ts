@@ -11,8 +11,9 @@
 // (single scattering + octave multiple scattering + sky ambient, the viewer's physical path);
 // .pfm is that radiance, .png is tone-mapped (src/render/tonemap.ts).
 import { writeFile } from 'node:fs/promises';
+import { quantize8, type Core } from '../../core/cloudview.js';
 import { MEDIUM_DEFAULTS, MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, ORDERS, RENDER_DEFAULTS, RENDER_MAX_PIXELS, RENDER_MAX_SLICES,
-  quantize8, type Core, type Light, type Medium, type Order, type RenderView, type Sky, type Spacing } from '../../core/cloudview.js';
+  type Light, type Medium, type Order, type RenderView, type Sky, type Spacing } from '../../core/scene.js';
 import { voxelSizes } from '../../core/voxel-size.js';
 import { densityOf, upAxisOf, type Grid } from '../../formats/grid.js';
 import { SKY_COLOURS, skyRadiances } from '../../sky/sky-colours.js';

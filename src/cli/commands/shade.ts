@@ -4,7 +4,7 @@
 import { writeFile } from 'node:fs/promises';
 import { gridStats } from '../../formats/grid.js';
 import { writeNrrd } from '../../formats/nrrd.js';
-import { ORDERS, MEDIUM_DEFAULTS, type Light, type Order } from '../../core/cloudview.js';
+import { ORDERS, MEDIUM_DEFAULTS, type Light, type Order } from '../../core/scene.js';
 import { MODELS, shadeModel } from '../../core/models.js';
 import { loadCore } from '../load-core.js';
 import { flagString, oneOf, parseArgs, parseVec3, UsageError, type ParsedArgs } from '../args.js';
