@@ -10,7 +10,7 @@
 // (first-camera.ts), the GPU sweep while a field changes (gpu-shading.ts). It keeps loading
 // and variable selection, when to re-shade, when it is ready, and drawing.
 import { radianceShownAs } from '../sky/sky-colours.js';
-import { PATHTRACE_DEFAULTS, type Light, type Medium, type RenderView } from '../core/cloudview.js';
+import { PATHTRACE_DEFAULTS, type Light, type Medium, type RenderView } from '../core/scene.js';
 import { VolumeRenderer } from '../render/renderer.js';
 import { FrameTimer } from './frame-timer.js';
 import { chooseSlices, type SliceChoice } from '../render/slices.js';

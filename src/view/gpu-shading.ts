@@ -5,7 +5,7 @@
 // context without float render targets, stays on the wasm path (the fallback).
 import { GpuSweep } from '../render/gpu-sweep.js';
 import type { VolumeRenderer } from '../render/renderer.js';
-import type { Light } from '../core/cloudview.js';
+import type { Light } from '../core/scene.js';
 
 export class GpuShading {
   /** Asked for (CloudView.setLiveShading); used only where it applies. */

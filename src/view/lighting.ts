@@ -1,7 +1,7 @@
 // What the view's light means for drawing: the irradiance it brings to the grid's centre, the
 // exposure that follows it (so moving a point light closer does not blow the image out), and
 // the page's sky and ground radiances scaled with it. Pure functions of the view state.
-import { MEDIUM_DEFAULTS, MEDIUM_MIN_R2 } from '../core/cloudview.js';
+import { MEDIUM_DEFAULTS, MEDIUM_MIN_R2 } from '../core/scene.js';
 import { SKY_COLOURS, skyRadiances } from '../sky/sky-colours.js';
 import { exposureFollowingLight } from '../render/tonemap.js';
 import type { SkyParams } from '../render/renderer.js';

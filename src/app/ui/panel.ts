@@ -1,7 +1,7 @@
 // The control panel: source (file, folder, sample; variable picker), light, model and order,
 // slices, transfer function, link.
 import type { CloudView } from '../../view/cloud-view.js';
-import { ORDERS, type Light } from '../../core/cloudview.js';
+import { ORDERS, type Light } from '../../core/scene.js';
 import { length, normalize, type Vec3 } from '../../render/camera.js';
 import { TransferWidget } from './tf-widget.js';
 import { el, labelled, select } from './dom.js';
