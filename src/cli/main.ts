@@ -22,7 +22,7 @@ export const USAGE = `usage:
                   [--order quick|radix|slab (thesis)] [--json] [--dims ... --type ...]
                   physical|exact (linear radiance; .png tone-mapped 1 - exp(-exposure L), sRGB):
                   [--irradiance E (3, --sun) | --intensity I (7500, --light)] [--sigma-t S (30)]
-                  [--albedo A (0.9)] [--g G (0.6)] [--ms 0|1 (1)] [--octaves N (4)] [--ambient A (0.15)]
+                  [--albedo A (0.99999)] [--g G (0.85)] [--ms 0|1|volume (volume)] [--octaves N (4)] [--ambient A (0.15)]
                   [--ambient-occlusion Q (0.5)] [--exposure X (1)]
                   --model pathtrace (the unbiased path tracer; physical's flags but --ms, --octaves,
                   --ambient-occlusion, --slices, --jitter, --no-quantize): [--spp N (64)] [--seed S (1)]

@@ -10,6 +10,7 @@
 // the light's transmittance T per voxel, then cv_render_physical draws linear radiance
 // (single scattering + octave multiple scattering + sky ambient, the viewer's physical path);
 // .pfm is that radiance, .png is tone-mapped (src/render/tonemap.ts).
+import { PARTICLES } from '../../optics/droplets.js';
 import { writeFile } from 'node:fs/promises';
 import { quantize8, type Core } from '../../core/cloudview.js';
 import { MEDIUM_DEFAULTS, MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, ORDERS, RENDER_DEFAULTS, RENDER_MAX_PIXELS, RENDER_MAX_SLICES,
@@ -198,8 +199,11 @@ function transmittanceModel(core: Core, model: Exclude<RenderModel, 'thesis'>): 
 export function parseMedium(args: ParsedArgs, light: Light, field?: Pick<ModelField, 'sigmaT' | 'optics'>): Medium {
   const d = {
     ...MEDIUM_DEFAULTS,
-    // Physical optics: real optical depths, where multiple scattering is most of the light.
-    ...(field?.sigmaT != null ? { sigmaT: field.sigmaT, albedo: field.optics.albedo!, g: field.optics.g!, ms: 'volume' as const } : {}),
+    // As the page draws (src/view/state.ts scattering(), DEFAULT_STATE.ms): cloud droplets'
+    // albedo and g, and the multiple-scattering volume, for a density field too.
+    albedo: PARTICLES.liquid.albedo, g: PARTICLES.liquid.g, ms: 'volume' as const,
+    // Physical optics: real optical depths, and the field's own particles.
+    ...(field?.sigmaT != null ? { sigmaT: field.sigmaT, albedo: field.optics.albedo!, g: field.optics.g! } : {}),
   };
   if (field?.sigmaT != null && args.flags.has('--sigma-t')) {
     throw new UsageError('--sigma-t is per unit density; this field has physical optics (extinction from its water content): scale it with --extinction-scale K, or use --optics density');
