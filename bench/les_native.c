@@ -2,18 +2,11 @@
  *   les_native CASE NX NY NZ SEED STEPS
  * CASE is 0 bomex, 1 thermal, 2 bubble, 3 dry (wasm/les/les.h). Runs STEPS steps and prints one
  * JSON object: {"hash": "<hex>", "ms": [per step], "time_s": T, "steps": N}. */
-#define _POSIX_C_SOURCE 199309L
+#include "now_ms.h"
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 #include "les/les.h"
-
-static double now_ms(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
-}
 
 int main(int argc, char **argv) {
     if (argc != 7) {

@@ -2,18 +2,11 @@
  *   native_bench FILE NX NY NZ MODEL KIND LX LY LZ ORDER SIGMA_T STEP_H REPEATS
  * MODEL: thesis | thesis-physical | physical | exact | floor (read density, write one value
  * per voxel: the memory-bandwidth floor). Prints one JSON object: {"ms": [...]}. */
-#define _POSIX_C_SOURCE 199309L
+#include "now_ms.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include "cloudview.h"
-
-static double now_ms(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
-}
 
 int main(int argc, char **argv) {
     if (argc != 14) {
