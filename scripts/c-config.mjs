@@ -13,7 +13,8 @@ export const C_FLAGS = ['-std=c11', '-O3', '-ffp-contract=off', '-Wall', '-Wextr
 CORE_SOURCES.push('bricks.c', 'exact.c');
 
 // ---- physical model: O(n) transmittance sweep (wasm/physical.c) ----
-CORE_SOURCES.push('physical.c');
+CORE_SOURCES.push('physical.c', 'physical_sun.c', 'physical_point.c');
+CORE_HEADERS.push('physical.h');
 
 // ---- view and medium arrays, decoded once for render.c and pathtrace.c (wasm/medium.c) ----
 CORE_SOURCES.push('medium.c');
