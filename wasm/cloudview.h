@@ -124,10 +124,16 @@ CV_API(cv_thesis_constant) double cv_thesis_constant(void);
  * Camera: F = normalize(target - eye), R = normalize(F x up), V = R x F; pixel (px, py), with
  * (0, 0) the top-left, looks along normalize(F + sx R + sy V), sx = (2 (px + 0.5) / W - 1)
  * tan(fov / 2), sy = (1 - 2 (py + 0.5) / H) tan(fov / 2) H / W (fov is horizontal).
- * Marching: ds = 2 |e| / slices; samples at t_m = (m + jitter) ds (m >= 0) from the eye, those
- * inside the ray's intersection with the box (t >= 0), in increasing t. Per sample
- * alpha = rho >= 1 ? 1 : 1 - (1 - rho)^(ds / h), c = l * colour * intensity;
- * C += (1 - A) alpha c, A += (1 - A) alpha; the ray stops once A >= 0.995.
+ * Marching: the lattice step 2 |e| / slices, and per ray ds = that step shortened so that no
+ * axis advances more than k = max(1, step / max(h)) voxels per sample (the same for cubic
+ * voxels; flat voxels at a grazing angle: one thin level per sample); samples at
+ * t_m = (m + jitter) ds (m >= 0) from the eye, those inside the ray's intersection with the box
+ * (t >= 0), in increasing t, each standing for the step w = min(ds, t_m - entry) of the ray in
+ * the box, and a last one at the exit for the rest (the steps add up to the path). A step of
+ * optical depth tau > 0.5 is marched in min(ceil(tau / 0.5), 64) equal parts. Per sample
+ * alpha = rho >= 1 ? 1 : 1 - (1 - rho)^(w / chord) (chord = h for cubic voxels),
+ * c = l * colour * intensity; C += (1 - A) alpha c, A += (1 - A) alpha; the ray stops once
+ * A >= 0.995. render.c (ray_step, march_ray) has the details; docs/sampling.md the reasons.
  * Pixel = C + (1 - A) background. Only the sub-box holding voxels with rho > 0 (expanded by
  * one voxel) is marched, which skips only zero-density samples and changes no result. */
 
@@ -182,8 +188,9 @@ int32_t cv_render(const float *density, const float *light, int32_t nx, int32_t 
  * transmittance to x, is the renderer's second input (per voxel, e.g. from cv_shade_thesis's
  * transmittance output or a physical model's); the renderer does not march toward the light.
  *
- * Per sample t_m = (m + j) ds (as cv_render): rho and T trilinear (clamp(v, 0, 1), NaN -> 0),
- *   dtau  = sigma_t rho ds,   alpha = 1 - exp(-dtau)
+ * Per sample t_m = (m + j) ds standing for a step w (as cv_render, thick steps in parts): rho
+ * and T trilinear (clamp(v, 0, 1), NaN -> 0),
+ *   dtau  = sigma_t rho w,   alpha = 1 - exp(-dtau)
  *   P     = sum_{i=0}^{N-1} b^i T^(c^i) p(cos, g a^i)   (N = octaves when ms = 1, else 1)
  *   S     = albedo (E(x) P + A T^q)                     (A: sky radiance; q: its occlusion)
  *   C    += Tv alpha S;  Tv *= 1 - alpha;  stop once Tv < 0.005

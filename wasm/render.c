@@ -7,11 +7,20 @@
  * value to the step: alpha = 1 - (1 - rho)^(ds / h). Only the sub-box of voxels with rho > 0
  * (grown by one voxel, which is more than the half-voxel reach of the trilinear filter) is
  * marched: the samples sit at fixed t_m, so this skips exactly the samples with rho = 0.
+ *
+ * The step ds is the ray's own (ray_step): the lattice step 2 |e| / slices, shortened where the
+ * voxels are uneven so that no axis advances more than about one voxel per step (a forecast
+ * grid's thin levels, seen at a grazing angle, would otherwise get a few samples per layer,
+ * their count toggling from pixel to pixel: a cross-hatch under per-pixel jitter). For cubic
+ * voxels the step is always the lattice step. An optically thick step is marched in parts
+ * (substeps, march_ray). See docs/sampling.md.
  */
 #include <math.h>
 #include "internal.h"
 
 #define CV_RENDER_STOP 0.995      /* early ray termination: accumulated opacity */
+#define CV_RENDER_TAU_MAX 0.5     /* a step of more optical depth is marched in parts (substeps) */
+#define CV_RENDER_MAX_SUBSTEPS 64 /* at most this many parts */
 
 typedef struct { double x, y, z; } vec3;
 
@@ -33,9 +42,11 @@ typedef struct {
 typedef struct {
     vec3 eye, f, r, v;
     double tan_half, aspect; /* tan(fov / 2) and H / W */
-    double ds, jitter;       /* step, sample offset */
+    double ds, jitter;       /* lattice step 2 |e| / slices, sample offset */
     double h[3];             /* voxel sizes: the thesis opacity exponent is ds / cv_chord(h, d) */
-    int32_t max_samples;     /* per ray: more than the box can hold (a guard, never reached) */
+    double inv_h[3];         /* 1 / h per axis */
+    double inv_hmax;         /* 1 / max(h) */
+    int32_t max_samples;     /* per ray: more than ray_step allows, with the last (a guard, never reached) */
     double col[3], bg[3];    /* colour * intensity, background */
 } camera;
 
@@ -124,43 +135,109 @@ static inline double sample01(const float *v, const footprint *s) {
     return cv_trilinear(v + s->base, s->ox, s->oy, s->oz, s->fx, s->fy, s->fz);
 }
 
-/* What a renderer does with a sample of density rho > 0 at x (acc: its running sums); 1 stops
- * the ray. */
-typedef int (*sample_fn)(void *acc, const volume *vol, vec3 x, const footprint *s, double rho);
+/* What a renderer does with a sample of density rho > 0 at x, ds the ray's step (acc: its
+ * running sums); 1 stops the ray. */
+typedef int (*sample_fn)(void *acc, const volume *vol, vec3 x, const footprint *s, double rho, double ds);
+/* The optical depth of a step ds at density rho (infinite for an opaque sample). */
+typedef double (*tau_fn)(const void *acc, double rho, double ds);
 
-/* The marching loop of both renderers: samples at t_m = (m + jitter) ds (m >= 0) inside the
- * ray's intersection with the marched sub-box, in increasing t, at most max_samples of them;
- * those with rho = 0 change nothing (alpha = 0) and are not passed on. */
-static inline void march_ray(const volume *vol, const camera *cam, vec3 d, sample_fn fn, void *acc) {
-    double t0, t1;
+/* How many equal parts a step of optical depth tau is marched in: 1 up to CV_RENDER_TAU_MAX,
+ * else ceil(tau / CV_RENDER_TAU_MAX), at most CV_RENDER_MAX_SUBSTEPS (the shaders' substeps). */
+static inline int substeps(double tau) {
+    if (!(tau > CV_RENDER_TAU_MAX)) return 1;
+    const double n = ceil(tau / CV_RENDER_TAU_MAX);
+    return n < CV_RENDER_MAX_SUBSTEPS ? (int)n : CV_RENDER_MAX_SUBSTEPS;
+}
+
+/* The step along the unit ray d, which spans [t0, t1] of the marched sub-box (the shaders'
+ * rayStep, src/render/shaders.ts, does the same in float):
+ *   q = max_a |d_a| / h_a     (1 / q: the length over which the ray crosses one voxel along the
+ *                              axis it crosses fastest)
+ *   k = max(1, ds / max(h))   (voxels per step the lattice allows along its coarsest axis)
+ *   ds_ray = min(ds, k / q), then at least (t1 - t0) / CV_RENDER_MAX_SLICES.
+ * So no axis advances more than k voxels per step. Cubic voxels: k / q >= k h >= ds, the lattice
+ * step. Flat voxels seen at a grazing angle: the step crosses exactly one thin level (k = 1),
+ * and samples one level apart sum a trilinear (tent) profile exactly whatever their offset, so
+ * the layer's optical depth no longer depends on the jitter or the pixel. The floor bounds the
+ * samples per ray by CV_RENDER_MAX_SLICES + 2. */
+static inline double ray_step(const camera *cam, vec3 d, double t0, double t1) {
+    double ds = cam->ds;
+    const double q = fmax(fabs(d.x) * cam->inv_h[0], fmax(fabs(d.y) * cam->inv_h[1], fabs(d.z) * cam->inv_h[2]));
+    const double k = fmax(1.0, ds * cam->inv_hmax);
+    if (q > 0.0 && k < ds * q) ds = k / q;
+    const double floor_ds = (t1 - t0) / CV_RENDER_MAX_SLICES;
+    return ds < floor_ds ? floor_ds : ds;
+}
+
+/* The marching loop of both renderers. Samples at t_m = (m + jitter) ds (m >= 0, ds the ray's
+ * step) inside the ray's intersection [t0, t1] with the marched sub-box, in increasing t, at
+ * most max_samples of them; sample t_m stands for the part (t_m - ds, t_m] of the ray inside the
+ * grid's box, so its step is w = min(ds, t_m - b0) with b0 the ray's entry into the box, and a
+ * last sample at t1 stands for (t_last, t1]: the steps add up to the ray's length in the box,
+ * whatever the jitter (a cloud cut by the grid's face, as a cropped forecast's bottom level, no
+ * longer has its last step counted or not by the jitter). Samples with rho = 0 change nothing
+ * and are not passed on; they sit outside the sub-box too, so marching the sub-box alone
+ * changes no result. A sample whose step is optically thick (tau > CV_RENDER_TAU_MAX: a cloud
+ * top that absorbs the ray within the step) stands instead for n = substeps(tau) samples at
+ * t - w + i w / n, i = 1..n, each of step w / n: where the ray is absorbed within the step is
+ * resolved to w / n, not left to the jitter (a per-pixel jitter showed it as a cross-hatch on
+ * WRF's thick cloud decks, whose 100 m levels hold optical depths of 10 or more). */
+static inline void march_ray(const volume *vol, const camera *cam, vec3 d, sample_fn fn, tau_fn tau, void *acc) {
+    double t0, t1, b0, b1;
     if (vol->empty || !intersect(cam->eye, d, vol->lo, vol->hi, &t0, &t1)) return;
-    const double ds = cam->ds, j = cam->jitter;
+    const double blo[3] = {-vol->e.x, -vol->e.y, -vol->e.z}, bhi[3] = {vol->e.x, vol->e.y, vol->e.z};
+    if (!intersect(cam->eye, d, blo, bhi, &b0, &b1) || b0 > t0) b0 = t0; /* the sub-box is inside the box */
+    const double ds = ray_step(cam, d, t0, t1), j = cam->jitter;
     double m = ceil(t0 / ds - j);
     if (m < 0.0) m = 0.0;
-    for (int32_t count = 0; count < cam->max_samples; m += 1.0) {
-        double t = (m + j) * ds;
-        if (t < t0) continue; /* ceil() rounded down: at most one step */
-        if (t > t1) break;
+    int last = 0;
+    for (int32_t count = 0; count < cam->max_samples && !last; m += 1.0) {
+        const double tl = (m + j) * ds;
+        if (tl < t0) continue; /* ceil() rounded down: at most one step */
+        double t = tl, w;
+        if (tl > t1) { /* the rest of the span: (t_last, t1] */
+            last = 1;
+            t = t1;
+            w = t1 - fmax(tl - ds, b0);
+            if (!(w > 0.0)) break;
+        } else {
+            w = fmin(ds, tl - b0);
+        }
         count++;
         const vec3 x = v3(cam->eye.x + t * d.x, cam->eye.y + t * d.y, cam->eye.z + t * d.z);
         footprint s;
         footprint_at(vol, x, &s);
         const double rho = sample01(vol->rho, &s);
         if (!(rho > 0.0)) continue; /* alpha = 0: nothing changes */
-        if (fn(acc, vol, x, &s, rho)) break;
+        const int n = substeps(tau(acc, rho, w));
+        if (n == 1) {
+            if (fn(acc, vol, x, &s, rho, w)) break;
+            continue;
+        }
+        const double h = w / n;
+        int stop = 0;
+        for (int i = 1; i <= n && !stop; i++) {
+            const double ts = t - w + i * h;
+            const vec3 xs = v3(cam->eye.x + ts * d.x, cam->eye.y + ts * d.y, cam->eye.z + ts * d.z);
+            footprint ss;
+            footprint_at(vol, xs, &ss);
+            const double rs = sample01(vol->rho, &ss);
+            if (rs > 0.0) stop = fn(acc, vol, xs, &ss, rs, h);
+        }
+        if (stop) break;
     }
 }
 
 /* cv_render's sums: A, the opacity, and C, the sum of (1 - A) alpha l (times colour at the end). */
 typedef struct {
     double A, C;
-    double exponent; /* ds / chord: the thesis opacity's exponent along this ray */
+    double chord; /* one voxel along this ray: the thesis opacity's exponent is ds / chord */
 } opacity_acc;
 
-static int opacity_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho) {
+static int opacity_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho, double ds) {
     opacity_acc *a = (opacity_acc *)p;
     (void)x;
-    double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, a->exponent);
+    double alpha = rho >= 1.0 ? 1.0 : 1.0 - pow(1.0 - rho, ds / a->chord);
     double l = sample01(vol->light, s);
     double wgt = (1.0 - a->A) * alpha;
     a->C += wgt * l;
@@ -168,10 +245,16 @@ static int opacity_sample(void *p, const volume *vol, vec3 x, const footprint *s
     return a->A >= CV_RENDER_STOP;
 }
 
+/* The thesis opacity's optical depth over ds: -ln((1 - rho)^(ds / chord)). */
+static double opacity_tau(const void *p, double rho, double ds) {
+    const opacity_acc *a = (const opacity_acc *)p;
+    return rho >= 1.0 ? INFINITY : -(ds / a->chord) * log(1.0 - rho);
+}
+
 static void march(const volume *vol, const camera *cam, vec3 d, float *out) {
-    opacity_acc a = {0.0, 0.0, 0.0};
-    if (!vol->empty) a.exponent = cam->ds / cv_chord(cam->h, d.x, d.y, d.z);
-    march_ray(vol, cam, d, opacity_sample, &a);
+    opacity_acc a = {0.0, 0.0, 1.0};
+    if (!vol->empty) a.chord = cv_chord(cam->h, d.x, d.y, d.z);
+    march_ray(vol, cam, d, opacity_sample, opacity_tau, &a);
     double T = 1.0 - a.A;
     out[0] = (float)(a.C * cam->col[0] + T * cam->bg[0]);
     out[1] = (float)(a.C * cam->col[1] + T * cam->bg[1]);
@@ -193,7 +276,9 @@ static int32_t make_camera(const double *view, int32_t width, int32_t height, do
     cam->ds = box_diagonal / pv.slices;
     cam->jitter = pv.jitter;
     cam->h[0] = h[0]; cam->h[1] = h[1]; cam->h[2] = h[2];
-    cam->max_samples = (int32_t)pv.slices + 2;
+    for (int a = 0; a < 3; a++) cam->inv_h[a] = 1.0 / h[a];
+    cam->inv_hmax = 1.0 / fmax(h[0], fmax(h[1], h[2]));
+    cam->max_samples = CV_RENDER_MAX_SLICES + 3;
     for (int c = 0; c < 3; c++) {
         cam->col[c] = pv.col[c];
         cam->bg[c] = pv.bg[c];
@@ -418,13 +503,12 @@ typedef struct {
     const float *msv;   /* the multiple-scattering volume (ms = 2), or NULL */
     const double *msp;  /* its forward beam's constants (see source()) */
     vec3 d;
-    double ds;
     double Tv, C;
 } radiance_acc;
 
-static int radiance_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho) {
+static int radiance_sample(void *p, const volume *vol, vec3 x, const footprint *s, double rho, double ds) {
     radiance_acc *a = (radiance_acc *)p;
-    double keep = exp(-a->md->sigma_t * rho * a->ds); /* 1 - alpha */
+    double keep = exp(-a->md->sigma_t * rho * ds); /* 1 - alpha */
     double T = sample01(vol->light, s);
     double msx[CV_MS_CHANNELS + 4];
     if (a->msv) {
@@ -436,10 +520,15 @@ static int radiance_sample(void *p, const volume *vol, vec3 x, const footprint *
     return a->Tv < CV_RADIANCE_STOP;
 }
 
+/* Beer-Lambert's optical depth over ds: sigma_t rho ds. */
+static double radiance_tau(const void *p, double rho, double ds) {
+    return ((const radiance_acc *)p)->md->sigma_t * rho * ds;
+}
+
 static void march_physical(const volume *vol, const camera *cam, const medium_t *md, const sky_t *sky, const float *msv,
                            const double *msp, vec3 d, float *out) {
-    radiance_acc a = {md, msv, msp, d, cam->ds, 1.0, 0.0};
-    if (md->sigma_t > 0.0) march_ray(vol, cam, d, radiance_sample, &a);
+    radiance_acc a = {md, msv, msp, d, 1.0, 0.0};
+    if (md->sigma_t > 0.0) march_ray(vol, cam, d, radiance_sample, radiance_tau, &a);
     double bg[3];
     behind(sky, cam, md, d, bg);
     out[0] = (float)(a.C * cam->col[0] + a.Tv * bg[0]);
@@ -473,7 +562,7 @@ int32_t cv_render_physical_sky(const float *density, const float *transmittance,
     medium = med;
     /* the forward beam's exponent and HG(g_b), g_b = CV_MS_BEAM_G g: light scattered forward at
      * least once and in-scattered once more is broader than HG(g) (calibrated on the path
-     * tracer's slab, see README "Multiple scattering volume") */
+     * tracer's slab, see docs/models.md "Multiple scattering volume") */
     const double gf = medium[CV_MEDIUM_G] > 0.0 ? medium[CV_MEDIUM_G] : 0.0, gb = CV_MS_BEAM_G * gf;
     const double msp[4] = {1.0 - medium[CV_MEDIUM_ALBEDO] * gf, (1.0 - gb * gb) * CV_INV_4PI, 1.0 + gb * gb, 2.0 * gb};
     volume vol;

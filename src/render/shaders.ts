@@ -1,9 +1,10 @@
 // GLSL ES 3.00 for the ray-slicer. The math is the CPU reference's (wasm/render.c): the same
-// camera rays, sample positions t_m = (m + j) * ds from the eye, opacity correction, front-to-
-// back compositing and early termination, so that the two images can be compared (PSNR).
+// camera rays, sample positions t_m = (m + j) * ds from the eye (ds: the ray's step, rayStep),
+// opacity correction, front-to-back compositing and early termination, so that the two images
+// can be compared (PSNR).
 
 import { TONEMAP_GLSL } from './tonemap.js';
-import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2 } from '../core/cloudview.js';
+import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, RENDER_MAX_SLICES } from '../core/cloudview.js';
 
 export const VERTEX_SHADER = `#version 300 es
 // A full-screen triangle; the fragment shader builds each pixel's ray itself.
@@ -12,10 +13,21 @@ void main() {
   gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }`;
 
-export const MAX_STEPS = 4096;
+/** Most samples a ray takes on its lattice (rayStep's floor), as the CPU reference. */
+export const MAX_RAY_SAMPLES = RENDER_MAX_SLICES;
+/** The marching loops' bound: one iteration per lattice sample (at most MAX_RAY_SAMPLES + 3
+ * with the last one at t1), plus n more per optically thick step marched in n parts. Never reached: each thick step takes
+ * the view's transmittance down by at least e^-(TAU_MAX / 2), so a ray stops after ~21 of them
+ * (at most 21 * 65 iterations); the CPU reference has no such bound. */
+export const MAX_STEPS = 8192;
+/** A step of optical depth over TAU_MAX is marched in ceil(tau / TAU_MAX) parts, at most
+ * MAX_SUBSTEPS (CV_RENDER_TAU_MAX, CV_RENDER_MAX_SUBSTEPS in wasm/render.c). */
+export const TAU_MAX = 0.5;
+export const MAX_SUBSTEPS = 64;
 
-/** Both paths' ray: the CPU reference's camera convention, and the span [t0, t1] of the ray
- * inside the non-empty sub-box (the slab method; t0 >= 0 so the camera may be inside). */
+/** Both paths' ray: the CPU reference's camera convention, the span [t0, t1] of the ray
+ * inside the non-empty sub-box (the slab method; t0 >= 0 so the camera may be inside), and b0,
+ * its entry into the grid's box (where the first sample's step begins). */
 const RAY_SETUP = `  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
   vec3 dir = normalize(uForward + s.x * uRight + s.y * uUp);
   vec3 safe = mix(dir, vec3(1e-12), equal(dir, vec3(0.0)));
@@ -23,7 +35,30 @@ const RAY_SETUP = `  vec2 s = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(u
   vec3 ta = (uSkipMin - uEye) * inv, tb = (uSkipMax - uEye) * inv;
   vec3 tlo = min(ta, tb), thi = max(ta, tb);
   float t0 = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
-  float t1 = min(min(thi.x, thi.y), thi.z);`;
+  float t1 = min(min(thi.x, thi.y), thi.z);
+  vec3 ba = (-uBoxHalf - uEye) * inv, bb = (uBoxHalf - uEye) * inv;
+  vec3 blo = min(ba, bb);
+  float b0 = min(max(max(blo.x, blo.y), max(blo.z, 0.0)), t0);`;
+
+/** The ray's step (wasm/render.c, ray_step, in float): the lattice step uStep (box diagonal /
+ * slices), shortened so that no axis advances more than k = max(1, uStep / max(h)) voxels per
+ * step, then at least (t1 - t0) / MAX_RAY_SAMPLES. Cubic voxels: always uStep. Flat voxels at a
+ * grazing angle: exactly one thin level per step, so a thin layer's optical depth does not
+ * depend on the pixel's jitter (docs/sampling.md). */
+const RAY_STEP = `float rayStep(vec3 dir, float t0, float t1) {
+  vec3 q3 = abs(dir) * uInvVoxel;
+  float q = max(max(q3.x, q3.y), q3.z);
+  float k = max(1.0, uStep * min(min(uInvVoxel.x, uInvVoxel.y), uInvVoxel.z));
+  float ds = uStep;
+  if (q > 0.0 && k < uStep * q) ds = k / q;
+  return max(ds, (t1 - t0) / ${MAX_RAY_SAMPLES.toFixed(1)});
+}
+
+// How many equal parts a step of optical depth tau is marched in (wasm/render.c, substeps):
+// 1 up to TAU_MAX, else ceil(tau / TAU_MAX), at most MAX_SUBSTEPS.
+int substeps(float tau) {
+  return tau > ${TAU_MAX.toFixed(4)} ? int(min(ceil(tau / ${TAU_MAX.toFixed(4)}), ${MAX_SUBSTEPS.toFixed(1)})) : 1;
+}`;
 
 export const FRAGMENT_SHADER = `#version 300 es
 precision highp float;
@@ -39,7 +74,7 @@ uniform vec2 uViewport;         // width, height in pixels
 uniform vec3 uBoxHalf;          // half extents of the grid's box (world units)
 uniform vec3 uSkipMin;          // the non-empty sub-box: rays only march inside it
 uniform vec3 uSkipMax;
-uniform float uStep;            // ds = box diagonal / slices
+uniform float uStep;            // the lattice step: box diagonal / slices (rayStep)
 uniform vec3 uInvVoxel;         // 1 / h per axis: the stored opacity is per voxel traversed
 uniform float uJitter;          // fixed offset j in [0, 1), or < 0 for a per-pixel hash
 uniform float uLod;             // texture level: 0 full, 1 half resolution
@@ -52,24 +87,64 @@ float hash(vec2 p) {
   return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
 }
 
+${RAY_STEP}
+
 void main() {
 ${RAY_SETUP}
   vec3 C = vec3(0.0);
   float A = 0.0;
   if (t1 >= t0) {
     float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
-    float m0 = max(0.0, ceil(t0 / uStep - j));
-    // One voxel along dir is 1 / |dir / h| long (h for cubic voxels), as cv_chord in the core.
-    float expo = uStep * length(dir * uInvVoxel) / length(dir);
+    float ds = rayStep(dir, t0, t1);
+    float m0 = max(0.0, ceil(t0 / ds - j));
+    // One voxel along dir is 1 / |dir / h| long (h for cubic voxels), as cv_chord in the core;
+    // a step h has the opacity exponent h / chord.
+    float invChord = length(dir * uInvVoxel) / length(dir);
     vec3 toTex = 0.5 / uBoxHalf;
-    for (int i = 0; i < ${MAX_STEPS}; i++) {
-      float t = (m0 + float(i) + j) * uStep;
-      if (t > t1 || A >= 0.995) break;
-      vec3 tc = (uEye + t * dir) * toTex + 0.5;
-      vec2 v = textureLod(uVolume, tc, uLod).rg;
-      float a = v.r >= 1.0 ? 1.0 : 1.0 - pow(1.0 - v.r, expo);
-      C += (1.0 - A) * a * v.g * uLightColor;
-      A += (1.0 - A) * a;
+    // One sample per iteration (wasm/render.c, march_ray): lattice sample i at tl = (m0 + i + j) ds
+    // for the step (tl - ds, tl] of the ray in the box (w = min(ds, tl - b0)), then a last one at
+    // t1 for (t_last, t1]; or part k = 1..n of an optically thick step (tc - w, tc] (substeps), at
+    // tc - w + k w / n. One loop with one texture read and one compositing per iteration (a
+    // nested loop of parts added ~45% to every sample's cost in SwiftShader, this ~15%).
+    float i = 0.0, tc = 0.0, w = ds, h = ds;
+    int k = 0, n = 1;
+    bool last = false;
+    for (int it = 0; it < ${MAX_STEPS}; it++) {
+      float t;
+      if (k == 0) {
+        if (last) break;
+        float tl = (m0 + i + j) * ds;
+        if (tl > t1) {
+          last = true;
+          t = t1;
+          w = t1 - max(tl - ds, b0);
+          if (!(w > 0.0)) break;
+        } else {
+          t = tl;
+          w = max(0.0, min(ds, tl - b0));
+        }
+      } else {
+        t = tc - w + float(k) * h;
+      }
+      if (A >= 0.995) break;
+      vec2 v = textureLod(uVolume, (uEye + t * dir) * toTex + 0.5, uLod).rg;
+      bool add = false;
+      if (k == 0) {
+        if (v.r > 0.0) {
+          n = v.r >= 1.0 ? ${MAX_SUBSTEPS} : substeps(-w * invChord * log(1.0 - v.r));
+          if (n > 1) { k = 1; tc = t; h = w / float(n); } else { add = true; h = w; }
+        }
+        if (k == 0) i += 1.0;
+      } else {
+        add = v.r > 0.0;
+        k++;
+        if (k > n) { k = 0; i += 1.0; }
+      }
+      if (add) {
+        float a = v.r >= 1.0 ? 1.0 : 1.0 - pow(1.0 - v.r, h * invChord);
+        C += (1.0 - A) * a * v.g * uLightColor;
+        A += (1.0 - A) * a;
+      }
     }
   }
   outColor = vec4(C + (1.0 - A) * uBackground, 1.0);
@@ -101,7 +176,8 @@ uniform vec2 uViewport;
 uniform vec3 uBoxHalf;
 uniform vec3 uSkipMin;
 uniform vec3 uSkipMax;
-uniform float uStep;
+uniform float uStep;            // the lattice step: box diagonal / slices (rayStep)
+uniform vec3 uInvVoxel;         // 1 / h per axis
 uniform float uJitter;
 uniform float uLod;
 uniform vec3 uLightColor;       // light colour times intensity
@@ -142,6 +218,8 @@ float hash(vec2 p) {
   return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
 }
 
+${RAY_STEP}
+
 // x^y for x in [0, 1], y >= 0, with x^0 = 1 also for x = 0 (GLSL's pow leaves that undefined).
 float pow01(float x, float y) {
   return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
@@ -169,52 +247,96 @@ vec3 behind(vec3 dir) {
   return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
 }
 
+// (density, T) at world point x: trilinear, from the volume texture or the GPU sweep's two.
+vec2 fetch(vec3 x, vec3 toTex) {
+  vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
+  if (uSplitT) v.g = textureLod(uLightT, x * toTex + 0.5, uLod).r;
+  return vec2(clamp(v.r, 0.0, 1.0), clamp(v.g, 0.0, 1.0));
+}
+
+// One sample of density rho = v.x > 0 and light transmittance T = v.y at x, standing for a
+// step h of the ray: C += Tv alpha S, Tv *= 1 - alpha.
+void addSample(vec3 x, vec2 v, float h, vec3 dir, float cosSun, vec3 toTex, inout float C, inout float Tv) {
+  float rho = v.x;
+  float keep = exp(-uSigmaT * rho * h);
+  float T = v.y;
+  float E = uPower, c = cosSun;
+  if (uPointLight) {
+    vec3 r = x - uLight;
+    float r2 = dot(r, r), len = sqrt(r2);
+    E = uPower / max(r2, ${MIN_R2_GLSL});
+    c = len > 0.0 ? -dot(r, dir) / len : 0.0;
+  }
+  float P = 0.0;
+  for (int k = 0; k < ${MAX_OCTAVES}; k++) {
+    if (k >= uOctaves) break;
+    float q = uOctK2[k] - uOctK3[k] * c;
+    P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
+  }
+  float Ms = 0.0;
+  if (uMsVolume) {
+    float beam = pow01(T, uBeamExp) - T;
+    if (beam > 0.0) {
+      float qb = uBeamK2 - uBeamK3 * c;
+      P += beam * (uBeamK1 / (qb * sqrt(qb)));
+    }
+    vec4 M = textureLod(uMs, x * toTex + 0.5, uLod);
+    Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
+  }
+  C += Tv * (1.0 - keep) * uAlbedo * (E * P + Ms + uAmbient * pow01(T, uAmbientExp));
+  Tv *= keep;
+}
+
 void main() {
 ${RAY_SETUP}
   float C = 0.0;
   float Tv = 1.0;
   if (t1 >= t0 && uSigmaT > 0.0) {
     float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
-    float m0 = max(0.0, ceil(t0 / uStep - j));
+    float ds = rayStep(dir, t0, t1);
+    float m0 = max(0.0, ceil(t0 / ds - j));
     vec3 toTex = 0.5 / uBoxHalf;
     // A sun's phase angle is the same all along the ray.
     float cosSun = -dot(uLight, dir);
-    for (int i = 0; i < ${MAX_STEPS}; i++) {
-      float t = (m0 + float(i) + j) * uStep;
-      if (t > t1) break;
-      vec3 x = uEye + t * dir;
-      vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
-      if (uSplitT) v.g = textureLod(uLightT, x * toTex + 0.5, uLod).r;
-      float rho = clamp(v.r, 0.0, 1.0);
-      if (!(rho > 0.0)) continue;
-      float keep = exp(-uSigmaT * rho * uStep);
-      float T = clamp(v.g, 0.0, 1.0);
-      float E = uPower, c = cosSun;
-      if (uPointLight) {
-        vec3 r = x - uLight;
-        float r2 = dot(r, r), len = sqrt(r2);
-        E = uPower / max(r2, ${MIN_R2_GLSL});
-        c = len > 0.0 ? -dot(r, dir) / len : 0.0;
-      }
-      float P = 0.0;
-      for (int k = 0; k < ${MAX_OCTAVES}; k++) {
-        if (k >= uOctaves) break;
-        float q = uOctK2[k] - uOctK3[k] * c;
-        P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
-      }
-      float Ms = 0.0;
-      if (uMsVolume) {
-        float beam = pow01(T, uBeamExp) - T;
-        if (beam > 0.0) {
-          float qb = uBeamK2 - uBeamK3 * c;
-          P += beam * (uBeamK1 / (qb * sqrt(qb)));
+    // One sample per iteration, as in the thesis shader (wasm/render.c, march_ray).
+    float i = 0.0, tc = 0.0, w = ds, h = ds;
+    int k = 0, n = 1;
+    bool last = false;
+    for (int it = 0; it < ${MAX_STEPS}; it++) {
+      float t;
+      if (k == 0) {
+        if (last) break;
+        float tl = (m0 + i + j) * ds;
+        if (tl > t1) {
+          last = true;
+          t = t1;
+          w = t1 - max(tl - ds, b0);
+          if (!(w > 0.0)) break;
+        } else {
+          t = tl;
+          w = max(0.0, min(ds, tl - b0));
         }
-        vec4 M = textureLod(uMs, x * toTex + 0.5, uLod);
-        Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
+      } else {
+        t = tc - w + float(k) * h;
       }
-      C += Tv * (1.0 - keep) * uAlbedo * (E * P + Ms + uAmbient * pow01(T, uAmbientExp));
-      Tv *= keep;
-      if (Tv < 0.005) break;
+      vec3 x = uEye + t * dir;
+      vec2 v = fetch(x, toTex);
+      bool add = false;
+      if (k == 0) {
+        if (v.x > 0.0) {
+          n = substeps(uSigmaT * v.x * w);
+          if (n > 1) { k = 1; tc = t; h = w / float(n); } else { add = true; h = w; }
+        }
+        if (k == 0) i += 1.0;
+      } else {
+        add = v.x > 0.0;
+        k++;
+        if (k > n) { k = 0; i += 1.0; }
+      }
+      if (add) {
+        addSample(x, v, h, dir, cosSun, toTex, C, Tv);
+        if (Tv < 0.005) break;
+      }
     }
   }
   outColor = vec4(toneMap(C * uLightColor + Tv * behind(dir), uExposure), 1.0);

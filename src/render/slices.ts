@@ -22,7 +22,10 @@ export const AUTO_MAX_SLICES_UNEVEN = 2000;
 
 /** From the voxels a ray crosses on screen: one sample per (smallest) voxel, or per pixel
  * footprint when a voxel covers less than a pixel, across the box diagonal; 20..400, or up to
- * 2000 when the voxels are uneven. `voxel`: the world voxel sizes (cubic when omitted). */
+ * 2000 when the voxels are uneven. `voxel`: the world voxel sizes (cubic when omitted). This is
+ * the lattice step; each ray then shortens it to cross at most about one voxel per step along
+ * any axis (rayStep in shaders.ts), which resolves thin levels that a footprint-sized step
+ * would skip over (docs/sampling.md). */
 export function autoSlices(dims: readonly number[], distance: number, fovDeg: number, widthPx: number,
   voxel?: readonly number[]): number {
   const cubic = 2 / Math.max(...dims);
@@ -37,7 +40,10 @@ export function autoSlices(dims: readonly number[], distance: number, fovDeg: nu
 export interface SliceChoice { slices: number; lod: 0 | 1 }
 
 /** The slice count and texture level for a view. Level 1 (half resolution) when the thesis
- * rule is down to 50 slices or fewer, or (auto) when a voxel covers under half a pixel. */
+ * rule is down to 50 slices or fewer, or (auto) when a voxel covers under half a pixel along
+ * every axis: level 1 halves all three axes, so the largest voxel decides (a forecast grid's
+ * ~100 m levels under 10 km columns are thin, but its columns span pixels; halving would blur
+ * the columns and halve the already few levels). For cubic voxels the two are the same. */
 export function chooseSlices(policy: SlicePolicy, manual: number, dims: readonly number[], distance: number,
   fovDeg: number, widthPx: number, lodAllowed: boolean, voxel?: readonly number[]): SliceChoice {
   let slices: number;
@@ -47,7 +53,7 @@ export function chooseSlices(policy: SlicePolicy, manual: number, dims: readonly
     far = slices <= 50;
   } else if (policy === 'auto') {
     slices = autoSlices(dims, distance, fovDeg, widthPx, voxel);
-    far = (voxel ? Math.min(...voxel) : 2 / Math.max(...dims)) < 0.5 * pixelFootprint(distance, fovDeg, widthPx);
+    far = (voxel ? Math.max(...voxel) : 2 / Math.max(...dims)) < 0.5 * pixelFootprint(distance, fovDeg, widthPx);
   } else {
     slices = Math.min(4000, Math.max(1, Math.round(manual)));
     far = false;

@@ -13,7 +13,8 @@
 // early-termination threshold).
 //
 // Threshold: measured 85 and 97 dB for the two views below (SwiftShader in Debian's
-// Chromium: all but a handful of the 147456 channel values exact). Genuine mismatches score
+// Chromium: all but a handful of the 147456 channel values exact); 84.9 and 95.0 dB since thick
+// steps are marched in parts (substeps in wasm/render.c, the same on both sides). Genuine mismatches score
 // far lower on the first view (measured by perturbing the CPU side): a missing y flip 18 dB,
 // the fov off by 0.5 degree 35 dB, the pixel centres shifted by half a pixel 39 dB, jitter 0
 // instead of 0.5 41 dB, the light 2 units off 41 dB, a white light instead of the page's
@@ -167,7 +168,9 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
 // a level or two off.
 //
 // Threshold: measured 91 and 100 dB for the two views below (SwiftShader in Debian's Chromium:
-// 4 and 1 of 147456 channel values differ). Perturbing the CPU side of the first view: no sRGB
+// 4 and 1 of 147456 channel values differ); 91.4 and 96.8 dB since thick steps are marched in
+// parts, and 96.8 dB for the flat-voxel deck (on the CPU side, jitter 0.45 instead of 0.4 gives
+// 53.6 dB there, 151 slices instead of 150 52.7 dB). Perturbing the CPU side of the first view: no sRGB
 // curve 12 dB, ms off 24, 3 octaves instead of 4 39, exposure 1.05 39, the light 2 units off 43,
 // fov 50.5 46, I +5% 47, background +0.01 47, g 0.55 49, albedo 0.88 51, ambient 0.16 53,
 // occlusion q 0.6 53, octave c 0.55 54, 101 slices 56, jitter 0.4 56, sigma_t +5% 57, an 8-bit
@@ -198,20 +201,20 @@ describe('WebGL vs CPU reference, physical radiance', { skip: skipNoChromium }, 
   });
 
   /** Draws once with VolumeRenderer and DrawParams.medium in a blank page; RGB rows from the top. */
-  async function gpuPhysical(dims, texels, camera, params) {
+  async function gpuPhysical(dims, texels, camera, params, spacing) {
     const page = await b.page(W, H);
     await page.route('**/favicon.ico', (route) => route.fulfill({ status: 204, body: '' })); // the browser asks once
     await page.goto(base + 'public/samples/index.json'); // any page of the modules' origin
     await page.setContent(`<canvas id="view" width="${W}" height="${H}"></canvas>`);
-    await page.evaluate(async ([dims, texels, camera, params]) => {
+    await page.evaluate(async ([dims, texels, camera, params, spacing]) => {
       const { VolumeRenderer } = await import('/render/renderer.js');
       const canvas = document.getElementById('view');
       const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
       const r = new VolumeRenderer(gl);
-      r.setVolume(dims, Uint16Array.from(texels));
+      r.setVolume(dims, Uint16Array.from(texels), spacing ?? undefined);
       r.draw(camera, params, canvas.width, canvas.height);
       gl.finish();
-    }, [dims, Array.from(texels), camera, params]);
+    }, [dims, Array.from(texels), camera, params, spacing ?? null]);
     const img = await canvasPixels(page);
     assert.deepEqual(page.errors, []);
     await page.context().close();
@@ -219,13 +222,13 @@ describe('WebGL vs CPU reference, physical radiance', { skip: skipNoChromium }, 
     return img;
   }
 
-  function cpuPhysical(density, T, dims, camera, params, multiscatter) {
+  function cpuPhysical(density, T, dims, camera, params, multiscatter, spacing) {
     const { quantizeHalf, quantizeHalfSigned } = mod.half;
     const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
       jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background: params.background };
     // The page's sky (DrawParams.sky) on the CPU: the ground at the bottom of the box along up.
-    const sky = params.sky ? { ...params.sky, groundLevel: -boxHalf(dims)[params.sky.up.findIndex((v) => v !== 0)] } : undefined;
-    const image = c.renderPhysical(quantizeHalf(density), quantizeHalf(T), dims, view, params.medium, W, H, undefined,
+    const sky = params.sky ? { ...params.sky, groundLevel: -boxHalf(dims, spacing)[params.sky.up.findIndex((v) => v !== 0)] } : undefined;
+    const image = c.renderPhysical(quantizeHalf(density), quantizeHalf(T), dims, view, params.medium, W, H, spacing,
       multiscatter ? quantizeHalfSigned(multiscatter) : undefined, sky);
     return mod.tonemap.toneMapRgb8(image.rgb, params.exposure);
   }
@@ -298,6 +301,27 @@ describe('WebGL vs CPU reference, physical radiance', { skip: skipNoChromium }, 
     const gpu = flipToRgb(await gpuPhysical(grid.dims, mod.texture.packRG16F(density, T), camera, params));
     assert.ok(cloudFraction({ w: W, h: H, data: rgba(gpu) }) > 0.05, 'the cloud is in view');
     compare(t, 'physical-cluster64x32x16', gpu, cpuPhysical(density, T, grid.dims, camera, params));
+  });
+
+  // Flat voxels (a forecast grid's proportions: 32 x 32 x 8 voxels of 1000 x 1000 x 50 m) at a
+  // grazing angle, optically thick (up to ~40 per step): both sides take the ray's own step (one
+  // thin level per sample, rayStep / ray_step) and march the thick steps in parts (substeps).
+  test('flat voxels at a grazing angle, optically thick: ray step and substeps', async (t) => {
+    const dims = [32, 32, 8], spacing = [1000, 1000, 50];
+    const profile = [0, 0.3, 0.7, 1, 0.8, 0.5, 0.2, 0];
+    const density = new Float32Array(32 * 32 * 8), T = new Float32Array(density.length);
+    for (let k = 0, q = 0; k < 8; k++) for (let j = 0; j < 32; j++) for (let i = 0; i < 32; i++, q++) {
+      const bx = Math.sin((Math.PI * (i + 0.5)) / 32), by = Math.sin((Math.PI * (j + 0.5)) / 32);
+      density[q] = profile[k] * bx * by;
+      T[q] = Math.exp(-(7 - k)); // lit steeply from above
+    }
+    const light = { kind: 'directional', xyz: [0.3, 0.2, 1] };
+    const camera = { eye: [0.35, -3, 0.55], target: [0, 0, 0], up: [0, 0, 1], fovDeg: 40 };
+    const params = { slices: 150, lod: 0, jitter: 0.4, lightColor: [1, 1, 1], lightIntensity: 1,
+      background: [0.3, 0.45, 0.7], medium: { light, sigmaT: 2000 }, exposure: 1.5 };
+    const gpu = flipToRgb(await gpuPhysical(dims, mod.texture.packRG16F(density, T), camera, params, spacing));
+    assert.ok(cloudFraction({ w: W, h: H, data: rgba(gpu) }) > 0.2, 'the deck fills a good part of the view');
+    compare(t, 'physical-flat-voxels', gpu, cpuPhysical(density, T, dims, camera, params, undefined, spacing));
   });
 
   // ms 'volume': the multiple-scattering volume (Core.shadeMultiscatter) in a second, RGBA16F

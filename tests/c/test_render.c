@@ -64,6 +64,14 @@ static int count_samples(double t0, double t1, double ds, double j) {
     return k;
 }
 
+/* The renderer's rule for an optically thick step (render.c, substeps): a step of optical
+ * depth tau > 0.5 is marched in ceil(tau / 0.5) parts, at most 64. */
+static int test_substeps(double tau) {
+    if (!(tau > 0.5)) return 1;
+    const double n = ceil(tau / 0.5);
+    return n < 64 ? (int)n : 64;
+}
+
 static void test_empty(void) {
     vol v = vol_new(9, 7, 5);
     double view[CV_VIEW_DOUBLES];
@@ -94,7 +102,7 @@ static void test_empty(void) {
  * leaves at t1 = 6; transmittance = (1 - alpha)^k for the k samples inside. */
 static void test_uniform(void) {
     const int n = 8;
-    const double h = 2.0 / n, diag = 2.0 * sqrt(3.0);
+    const double h = 2.0 / n;
     const float rho = 0.2f, l = 0.7f;
     vol v = vol_new(n, n, n);
     vol_fill(&v, rho, l);
@@ -114,11 +122,12 @@ static void test_uniform(void) {
             view[12] = view[13] = view[14] = 0;
             view[16] = view[17] = view[18] = 1;
             int err = render(&v, view, W, H, rgb);
-            const double ds = diag / slices[s];
-            const int k = count_samples(4.0, 6.0, ds, jitters[jj]);
-            const double alpha = 1.0 - pow(1.0 - (double)rho, ds / h);
-            const double T = pow(1.0 - alpha, k);
-            const double analytic = pow(1.0 - (double)rho, k * ds / h); /* opacity correction */
+            /* The steps add up to the path in the box, [4, 6], whatever the slices and jitter (the
+             * first one ends at the box's face, a last one at t1 takes the rest; thick steps, at
+             * few slices, are marched in parts): the product of the per-step opacities is the
+             * opacity correction of the whole path, T = (1 - rho)^(2 / h). */
+            const double T = pow(1.0 - (double)rho, 2.0 / h);
+            const double analytic = T;
             const float *c = rgb + 3 * (3 * W + 2);
             double e = fabs(c[0] - T);
             if (e > worst) worst = e;
@@ -132,8 +141,8 @@ static void test_uniform(void) {
             for (int q = 0; q < 3; q++) ok_col &= err == CV_OK && fabs(c[q] - want[q]) < 2e-6;
         }
     }
-    CHECK(ok_T, "uniform column: centre pixel T = (1 - alpha)^k (worst %g)", worst);
-    CHECK(ok_exact, "uniform column: T = (1 - rho)^(k ds / h) for every slice count and jitter");
+    CHECK(ok_T, "uniform column: centre pixel T = (1 - rho)^(path / h) (worst %g)", worst);
+    CHECK(ok_exact, "uniform column: T = (1 - rho)^(path / h) for every slice count and jitter (thick steps in parts)");
     CHECK(ok_col, "uniform column: colour = l (1 - T) colour intensity");
 
     /* Slice counts: the per-path opacity agrees with the analytic path length. */
@@ -170,8 +179,10 @@ static void test_termination(void) {
     view[16] = view[17] = view[18] = 1;
     int err = render(&v, view, W, H, rgb);
     const double ds = diag / 100, alpha = 1.0 - pow(1.0 - (double)0.9f, ds / h);
-    double A = 0;
-    int k = 0, total = count_samples(4, 6, ds, 0.5);
+    /* the first sample's step ends at the box's face x = 1 (t = 4) */
+    const double first = (ceil(4.0 / ds - 0.5) + 0.5) * ds;
+    double A = 1.0 - pow(1.0 - (double)0.9f, (first - 4.0) / h);
+    int k = 1, total = count_samples(4, 6, ds, 0.5);
     while (A < 0.995 && k < total) { A += (1 - A) * alpha; k++; }
     float T = rgb[3 * (2 * W + 2)];
     CHECK(err == CV_OK && k < total, "termination: stops after %d of %d samples", k, total);
@@ -391,15 +402,25 @@ static void ref_render(const vol *v, const double *view, int W, int H, float *ou
                 t1 = fmin(t1, fmax(ta, tb));
             }
             double A = 0, C[3] = {0, 0, 0};
-            for (int m = 0; hit && t0 <= t1 && (m + j) * ds <= t1 && A < 0.995; m++) {
-                double t = (m + j) * ds;
+            /* every t_m in the box for (t_m - ds, t_m] of the box, then t1 for the rest */
+            for (int m = 0, last = 0; hit && t0 <= t1 && !last && A < 0.995; m++) {
+                double t = (m + j) * ds, w = fmin(ds, t - t0);
                 if (t < t0) continue;
+                if (t > t1) { last = 1; w = t1 - fmax(t - ds, t0); t = t1; if (!(w > 0)) break; }
                 double tc[3];
                 for (int a = 0; a < 3; a++) tc[a] = (view[a] + t * D[a] + e[a]) / (2 * e[a]);
-                double rho = ref_sample(v, v->rho, tc), l = ref_sample(v, v->light, tc);
-                double alpha = rho >= 1 ? 1 : 1 - pow(1 - rho, ds / h);
-                for (int c = 0; c < 3; c++) C[c] += (1 - A) * alpha * l * view[12 + c] * view[15];
-                A += (1 - A) * alpha;
+                double rho = ref_sample(v, v->rho, tc);
+                if (!(rho > 0)) continue;
+                /* an optically thick step: n samples at t - w + i w / n, step w / n */
+                const int n = test_substeps(rho >= 1 ? INFINITY : -(w / h) * log(1 - rho));
+                for (int i = 1; i <= n && A < 0.995; i++) {
+                    const double ts = n == 1 ? t : t - w + i * (w / n), hs = w / n;
+                    for (int a = 0; a < 3; a++) tc[a] = (view[a] + ts * D[a] + e[a]) / (2 * e[a]);
+                    double r = ref_sample(v, v->rho, tc), l = ref_sample(v, v->light, tc);
+                    double alpha = r >= 1 ? 1 : 1 - pow(1 - r, hs / h);
+                    for (int c = 0; c < 3; c++) C[c] += (1 - A) * alpha * l * view[12 + c] * view[15];
+                    A += (1 - A) * alpha;
+                }
             }
             for (int c = 0; c < 3; c++) out[3 * (py * W + px) + c] = (float)(C[c] + (1 - A) * view[16 + c]);
         }
@@ -537,7 +558,7 @@ static void test_slab(void) {
     float rgb[3 * 25];
     const double slices[] = {1, 7, 100, 400, 1000, 4000};
     const double jitters[] = {0.5, 0.0, 0.3};
-    const double diag = 2 * sqrt(1 + 1 + 0.125 * 0.125), thick = 0.25;
+    const double thick = 0.25;
     int ok_d = 1, ok_c = 1, ok_bg = 1;
     double worst_d = 0;
     for (int tv = 0; tv < 2; tv++) {
@@ -557,10 +578,12 @@ static void test_slab(void) {
                     m[8] = ms;
                     m[13] = 0; /* no ambient */
                     int err = render_phys(&v, view, m, W, H, rgb);
-                    const double ds = diag / slices[s];
-                    const int k = count_samples(3 - 0.125, 3 + 0.125, ds, jitters[jj]);
+                    /* The steps add up to the slab's thickness whatever the slices and jitter (the
+                     * first ends at the slab's face, a last one at its far face takes the rest;
+                     * thick steps, at few slices, are marched in parts): with S constant the
+                     * discrete answer is the continuous one. */
                     const double S = m[5] * m[7] * octave_sum(m, (double)T, -1.0);
-                    const double keep = exp(-m[4] * rho * ds), Tv = pow(keep, k);
+                    const double Tv = exp(-m[4] * rho * thick);
                     const double C = S * (1 - Tv);
                     const double L = S * (1 - exp(-m[4] * rho * thick));
                     const float *px = rgb + 3 * (2 * W + 2);
@@ -570,15 +593,14 @@ static void test_slab(void) {
                         worst_d = fmax(worst_d, e);
                         ok_d &= err == CV_OK && e < 1e-6;
                     }
-                    /* k ds is within one step of the thickness: |C - L| <= S sigma_t rho ds */
-                    ok_c &= fabs(C - L) <= S * m[4] * rho * ds * 1.0000001 && (slices[s] < 1000 || fabs(C - L) < 0.01 * L);
+                    ok_c &= fabs(C - L) <= 1e-12 * L;
                     /* the corner pixels miss the slab? no: the slab spans x, y in [-1, 1]; all
                      * pixels hit it. Check they all see the same S (cos differs slightly). */
                     ok_bg &= px[0] > 0;
                 }
     }
-    CHECK(ok_d, "slab: centre pixel = S (1 - e^(-sigma_t rho ds k)) colour + T_v background, T 1 and 0.37, ms 0/1 (worst rel. error %g)", worst_d);
-    CHECK(ok_c, "slab: within S sigma_t rho ds of the continuous S (1 - e^(-sigma_t rho thickness)), within 1%% from 1000 slices");
+    CHECK(ok_d, "slab: centre pixel = S (1 - e^(-sigma_t rho thickness)) colour + T_v background for every slice count and jitter, T 1 and 0.37, ms 0/1 (worst rel. error %g)", worst_d);
+    CHECK(ok_c, "slab: the discrete answer is the continuous S (1 - e^(-sigma_t rho thickness))");
     CHECK(ok_bg, "slab: lit");
 
     /* A far point light on the axis with I = E d^2 matches the sun (E(x) varies by 2 * 0.125 / d). */
@@ -822,13 +844,23 @@ static void ref_render_physical(const vol *v, const double *view, const double *
                 t1 = fmin(t1, fmax(ta, tb));
             }
             double Tv = 1, C = 0;
-            for (int k = 0; hit && t0 <= t1 && (k + j) * ds <= t1 && Tv >= 0.005; k++) {
-                double t = (k + j) * ds;
+            /* every t_k in the box for (t_k - ds, t_k] of the box, then t1 for the rest */
+            for (int k = 0, last = 0; hit && t0 <= t1 && !last && Tv >= 0.005; k++) {
+                double t = (k + j) * ds, w = fmin(ds, t - t0);
                 if (t < t0) continue;
+                if (t > t1) { last = 1; w = t1 - fmax(t - ds, t0); t = t1; if (!(w > 0)) break; }
                 double x[3], tc[3];
                 for (int a = 0; a < 3; a++) { x[a] = view[a] + t * D[a]; tc[a] = (x[a] + e[a]) / (2 * e[a]); }
+                const double rho0 = ref_sample(v, v->rho, tc);
+                if (!(rho0 > 0)) continue;
+                /* an optically thick step: n samples at t - w + i w / n, step w / n */
+                const int n = test_substeps(m[4] * rho0 * w);
+                for (int i = 1; i <= n && Tv >= 0.005; i++) {
+                const double ts = n == 1 ? t : t - w + i * (w / n), hs = w / n;
+                for (int a = 0; a < 3; a++) { x[a] = view[a] + ts * D[a]; tc[a] = (x[a] + e[a]) / (2 * e[a]); }
                 double rho = ref_sample(v, v->rho, tc), T = ref_sample(v, v->light, tc);
-                double alpha = 1 - exp(-m[4] * rho * ds);
+                if (!(rho > 0)) continue;
+                double alpha = 1 - exp(-m[4] * rho * hs);
                 double E, c;
                 if (m[0] == CV_LIGHT_POINT) {
                     double r[3] = {x[0] - m[1], x[1] - m[2], x[2] - m[3]};
@@ -842,6 +874,7 @@ static void ref_render_physical(const vol *v, const double *view, const double *
                 double S = m[5] * (E * octave_sum(m, T, c) + m[13] * (m[14] == 0 ? 1 : T > 0 ? pow(T, m[14]) : 0));
                 C += Tv * alpha * S;
                 Tv *= 1 - alpha;
+                }
             }
             for (int a = 0; a < 3; a++) out[3 * (py * W + px) + a] = (float)(C * view[12 + a] * view[15] + Tv * view[16 + a]);
         }
@@ -1019,6 +1052,106 @@ static void test_physical_sky(void) {
     vol_free(&v);
 }
 
+/* ---- flat voxels: a thin slab at a grazing angle (the ray's step, ray_step in render.c) -----
+ * A forecast-like grid: 32 x 32 x 8 voxels of 1000 x 1000 x 50 m (world h = 0.0625 across,
+ * 0.003125 up), a smooth cloud in levels 1..6, seen from about 10 degrees above its plane at
+ * 60 slices. The lattice step alone (2 |e| / 60 = 0.047) advances ~2.4 levels per sample, as
+ * the page's footprint-sized step does on the WRF Katrina file, so a ray gets 2 or 3 samples in
+ * the cloud, how many depending on the sample offset, and the transmittance changes with the
+ * jitter: per-pixel jitter turns that into the page's cross-hatch. The ray's own step crosses
+ * one level per sample, and samples one level apart sum the trilinear profile the same whatever
+ * their offset: the image hardly depends on the jitter. Measured (mean over the layer's pixels
+ * of the spread of the pixel's transmittance over 8 jitters, relative to its opacity): the
+ * lattice step alone (render.c before ray_step) 0.093 physical / 0.094 thesis; with ray_step
+ * (and steps that end at the box's faces) 0.0035 / 0.0055. Bound 0.03. Cubic voxels keep the lattice step (test_uniform's exact counts).
+ * The same deck optically thick (sigma_t 6400: up to 8 per level vertically, the WRF files'
+ * regime) and lit steeply from above (T = e^-1 per level), pixel = radiance: the ray is absorbed
+ * within one step, and where in the step depends on the jitter. Spread of the radiance over 8
+ * jitters, relative to it: before ray_step 1.056; ray_step without substeps 0.236; with
+ * substeps (tau <= 0.5 per part) 0.056 (the rest is the quadrature of a source that changes
+ * e-fold per level: 0.017 at tau <= 0.1 per part). Bound 0.12. */
+#define SLAB_W 160
+#define SLAB_H 80
+#ifndef SLAB_BOUND
+#define SLAB_BOUND 0.03
+#endif
+#ifndef SLAB_BOUND_THICK
+#define SLAB_BOUND_THICK 0.12
+#endif
+static void slab_volume(vol *v) {
+    static const float profile[8] = {0, 0.3f, 0.7f, 1, 0.8f, 0.5f, 0.2f, 0};
+    for (int k = 0; k < 8; k++) for (int j = 0; j < 32; j++) for (int i = 0; i < 32; i++) {
+        /* a smooth bump across, zero on the outer 3 columns (rays enter through the top) */
+        double bx = i < 3 || i > 28 ? 0 : sin(PI_ * (i - 2) / 27.0), by = j < 3 || j > 28 ? 0 : sin(PI_ * (j - 2) / 27.0);
+        const uint32_t q = (uint32_t)(i + 32 * (j + 32 * k));
+        v->rho[q] = (float)(profile[k] * (0.3 + 0.7 * bx * by) * 0.4);
+        v->light[q] = (float)exp(-(7 - k)); /* lit from above, steeply (a low sun in a thick deck) */
+    }
+}
+
+/* mode 0: thesis, 1: physical (pixel = the view's transmittance), 2: physical, optically thick
+ * (sigma_t 6400: 20 per level vertically), pixel = the radiance C. */
+static double slab_spread(const vol *v, int mode, double *hf_out) {
+    const int physical = mode > 0;
+    static const double spacing[3] = {1000, 1000, 50};
+    double view[CV_VIEW_DOUBLES], m[CV_MEDIUM_DOUBLES];
+    view_default(view, 0.35, -3, 0.55, 0, 0, 0);
+    view[9] = 40; view[10] = 60;
+    view[12] = view[13] = view[14] = 0;   /* colour 0, background 1: the pixel is the view's transmittance */
+    view[16] = view[17] = view[18] = 1;
+    medium_default(m, CV_LIGHT_DIRECTIONAL, 0.3, 0.2, 1);
+    if (mode == 2) {
+        m[4] = 6400;
+        view[12] = view[13] = view[14] = 1; /* colour 1, background 0: the pixel is C */
+        view[16] = view[17] = view[18] = 0;
+    }
+    enum { NJ = 8 };
+    float *img[NJ];
+    for (int q = 0; q < NJ; q++) {
+        img[q] = malloc(sizeof(float) * 3 * SLAB_W * SLAB_H);
+        view[11] = q / (double)NJ;
+        int err = physical ? cv_render_physical(v->rho, v->light, NULL, 32, 32, 8, spacing, view, m, SLAB_W, SLAB_H, img[q])
+                           : cv_render(v->rho, v->light, 32, 32, 8, spacing, view, SLAB_W, SLAB_H, img[q]);
+        if (err) { for (int r = 0; r <= q; r++) free(img[r]); return INFINITY; }
+    }
+    double spread = 0, opacity = 0, hf = 0;
+    int n = 0, nh = 0;
+    /* the layer's pixels: every jitter sees it (opacity or radiance over 0.05) */
+    for (int p = 0; p < SLAB_W * SLAB_H; p++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (int q = 0; q < NJ; q++) {
+            const double y = mode == 2 ? img[q][3 * p] : 1 - img[q][3 * p];
+            lo = fmin(lo, y); hi = fmax(hi, y);
+        }
+        if (lo < 0.05) continue;
+        spread += hi - lo;
+        opacity += mode == 2 ? img[0][3 * p] : 1 - img[0][3 * p];
+        n++;
+        /* high frequency at one fixed jitter: the step to the right-hand neighbour inside the layer */
+        const double y0 = mode == 2 ? img[0][3 * p] : 1 - img[0][3 * p];
+        const double y1 = p % SLAB_W < SLAB_W - 1 ? (mode == 2 ? img[0][3 * (p + 1)] : 1 - img[0][3 * (p + 1)]) : 0;
+        if (y1 >= 0.05) { hf += fabs(y1 - y0); nh++; }
+    }
+    for (int q = 0; q < NJ; q++) free(img[q]);
+    *hf_out = nh ? hf / nh : INFINITY;
+    return n > 500 ? spread / opacity : INFINITY;
+}
+
+static void test_thin_slab(void) {
+    vol v = vol_new(32, 32, 8);
+    slab_volume(&v);
+    double hf_p, hf_t;
+    double hf_k;
+    const double sp = slab_spread(&v, 1, &hf_p), st = slab_spread(&v, 0, &hf_t), sk = slab_spread(&v, 2, &hf_k);
+    CHECK(sp < SLAB_BOUND, "thin slab at a grazing angle, physical: spread of Tv over 8 jitters %.4f of 1 - Tv (< 0.03; "
+          "before ray_step 0.093); mean |dTv| to the next pixel %.4f", sp, hf_p);
+    CHECK(st < SLAB_BOUND, "thin slab at a grazing angle, thesis: spread of 1 - A over 8 jitters %.4f of A (< 0.03; "
+          "before ray_step 0.094); mean |dT| to the next pixel %.4f", st, hf_t);
+    CHECK(sk < SLAB_BOUND_THICK, "thin slab, optically thick (up to 8 per level): spread of the radiance over 8 jitters %.4f "
+          "of it (< %g; without substeps 0.236, before ray_step 1.056); mean |dC| to the next pixel %.4f", sk, SLAB_BOUND_THICK, hf_k);
+    vol_free(&v);
+}
+
 int main(int argc, char **argv) {
     if (argc == 6 && strcmp(argv[1], "--time") == 0) {
         return time_file(argv[2], atoi(argv[3]), atoi(argv[4]), atoi(argv[5]));
@@ -1036,6 +1169,7 @@ int main(int argc, char **argv) {
     test_physical_errors();
     test_physical_reference();
     test_physical_sky();
+    test_thin_slab();
     printf("render: %d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }

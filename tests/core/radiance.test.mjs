@@ -36,12 +36,12 @@ test('renderPhysical: a slab lit from behind the camera matches the closed form'
   const view = { eye: [0, 0, 3], target: [0, 0, 0], up: [0, 1, 0], slices: 400, background: [0, 0, 0] };
   const W = 5, H = 5;
   const r = c.renderPhysical(rho, T, dims, view, { light: sun, ms: false, ambient: 0 }, W, H);
-  const ds = 2 * Math.hypot(1, 1, 0.125) / 400;
-  let k = 0;
-  for (let m = 0; (m + 0.5) * ds <= 3.125; m++) if ((m + 0.5) * ds >= 2.875) k++;
+  // The samples' steps add up to the slab's thickness (the first ends at its face, a last one
+  // at the far face takes the rest: wasm/render.c, march_ray), so the discrete answer is the
+  // continuous one.
   const p = c.phaseHG(-1, 0.6);
   assert.ok(Math.abs(p - 0.64 / (4 * Math.PI * 2.56 ** 1.5)) < 1e-15);
-  const want = 0.9 * 3 * p * (1 - Math.exp(-30 * 0.2 * ds * k));
+  const want = 0.9 * 3 * p * (1 - Math.exp(-30 * 0.2 * 0.25));
   const got = r.rgb[3 * (2 * W + 2)];
   assert.ok(Math.abs(got - want) < 1e-6 * want, `${got} vs ${want}`);
   assert.ok(r.ms >= 0);
