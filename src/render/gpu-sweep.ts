@@ -28,7 +28,7 @@
 import { createProgram, type Program } from './gl-util.js';
 import { VERTEX_SHADER } from './shaders.js';
 import { voxelSizes } from '../core/voxel-size.js';
-import type { Light, Spacing } from '../core/cloudview.js';
+import type { Light, Spacing } from '../core/scene.js';
 
 type Dims = [number, number, number];
 

@@ -8,10 +8,10 @@ import { createProgram, type Program } from './gl-util.js';
 import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER, MAX_OCTAVES } from './shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
-import { fullMedium, msBeam, octaveTable, type Medium } from '../core/cloudview.js';
+import { fullMedium, msBeam, octaveTable, type Medium } from '../core/scene.js';
 import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
 import { voxelSizes } from '../core/voxel-size.js';
-import type { Spacing } from '../core/cloudview.js';
+import type { Spacing } from '../core/scene.js';
 
 export interface DrawParams {
   slices: number;

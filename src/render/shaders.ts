@@ -4,7 +4,7 @@
 // can be compared (PSNR).
 
 import { TONEMAP_GLSL } from './tonemap.js';
-import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, RENDER_MAX_SLICES } from '../core/cloudview.js';
+import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, RENDER_MAX_SLICES } from '../core/scene.js';
 
 export const VERTEX_SHADER = `#version 300 es
 // A full-screen triangle; the fragment shader builds each pixel's ray itself.

@@ -40,3 +40,15 @@ test('src/app and src/embed import src/view, never each other; src/view imports 
   }
   assert.deepEqual(wrong, []);
 });
+
+test('the renderer and the view take the scene types from core/scene.ts, not the wasm binding', () => {
+  const wrong = [];
+  for (const dir of ['render', 'view']) {
+    for (const file of walk(join(src, dir))) {
+      if (file.endsWith(`${sep}worker.ts`)) continue; // the shading worker runs the core
+      const text = readFileSync(file, 'utf8');
+      if (/from\s+'[./]*core\/cloudview\.js'/.test(text)) wrong.push(relative(root, file));
+    }
+  }
+  assert.deepEqual(wrong, []);
+});
