@@ -60,6 +60,30 @@ int substeps(float tau) {
   return tau > ${TAU_MAX.toFixed(4)} ? int(min(ceil(tau / ${TAU_MAX.toFixed(4)}), ${MAX_SUBSTEPS.toFixed(1)})) : 1;
 }`;
 
+/** Both paths' march (wasm/render.c, march_ray): the loop's head, which picks the iteration's
+ * sample t and the step w it stands for (see the thesis shader's comment); the body follows. */
+const SAMPLE_LOOP_HEAD = `    float i = 0.0, tc = 0.0, w = ds, h = ds;
+    int k = 0, n = 1;
+    bool last = false;
+    for (int it = 0; it < ${MAX_STEPS}; it++) {
+      float t;
+      if (k == 0) {
+        if (last) break;
+        float tl = (m0 + i + j) * ds;
+        if (tl > t1) {
+          last = true;
+          t = t1;
+          w = t1 - max(tl - ds, b0);
+          if (!(w > 0.0)) break;
+        } else {
+          t = tl;
+          w = max(0.0, min(ds, tl - b0));
+        }
+      } else {
+        t = tc - w + float(k) * h;
+      }
+`;
+
 export const FRAGMENT_SHADER = `#version 300 es
 precision highp float;
 precision highp sampler3D;
@@ -106,27 +130,7 @@ ${RAY_SETUP}
     // t1 for (t_last, t1]; or part k = 1..n of an optically thick step (tc - w, tc] (substeps), at
     // tc - w + k w / n. One loop with one texture read and one compositing per iteration (a
     // nested loop of parts added ~45% to every sample's cost in SwiftShader, this ~15%).
-    float i = 0.0, tc = 0.0, w = ds, h = ds;
-    int k = 0, n = 1;
-    bool last = false;
-    for (int it = 0; it < ${MAX_STEPS}; it++) {
-      float t;
-      if (k == 0) {
-        if (last) break;
-        float tl = (m0 + i + j) * ds;
-        if (tl > t1) {
-          last = true;
-          t = t1;
-          w = t1 - max(tl - ds, b0);
-          if (!(w > 0.0)) break;
-        } else {
-          t = tl;
-          w = max(0.0, min(ds, tl - b0));
-        }
-      } else {
-        t = tc - w + float(k) * h;
-      }
-      if (A >= 0.995) break;
+${SAMPLE_LOOP_HEAD}      if (A >= 0.995) break;
       vec2 v = textureLod(uVolume, (uEye + t * dir) * toTex + 0.5, uLod).rg;
       bool add = false;
       if (k == 0) {
@@ -299,27 +303,7 @@ ${RAY_SETUP}
     // A sun's phase angle is the same all along the ray.
     float cosSun = -dot(uLight, dir);
     // One sample per iteration, as in the thesis shader (wasm/render.c, march_ray).
-    float i = 0.0, tc = 0.0, w = ds, h = ds;
-    int k = 0, n = 1;
-    bool last = false;
-    for (int it = 0; it < ${MAX_STEPS}; it++) {
-      float t;
-      if (k == 0) {
-        if (last) break;
-        float tl = (m0 + i + j) * ds;
-        if (tl > t1) {
-          last = true;
-          t = t1;
-          w = t1 - max(tl - ds, b0);
-          if (!(w > 0.0)) break;
-        } else {
-          t = tl;
-          w = max(0.0, min(ds, tl - b0));
-        }
-      } else {
-        t = tc - w + float(k) * h;
-      }
-      vec3 x = uEye + t * dir;
+${SAMPLE_LOOP_HEAD}      vec3 x = uEye + t * dir;
       vec2 v = fetch(x, toTex);
       bool add = false;
       if (k == 0) {
