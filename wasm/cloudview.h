@@ -265,10 +265,12 @@ int32_t cv_render_physical(const float *density, const float *transmittance, con
  *   [9]      1: a Lambertian ground (the plane d . up = [13] below the eye), 0: none
  *   [10..12] ground albedo per channel, in [0, 1]
  *   [13]     the ground's height along up (world units)
- * The ground's radiance is albedo / pi (E cos + pi A) times the light colour, E the sun's
- * irradiance (or the point light's I / r^2 at the hit point), A the medium's sky ambient; it
- * has no cloud shadows (as the page's shader; the path tracer has no sky). sky = NULL is
- * cv_render_physical. CV_ERR_VIEW for a bad sky value. */
+ * The ground's radiance is albedo / pi (E cos T_g + pi A) times the light colour, E the sun's
+ * irradiance (or the point light's I / r^2 at the hit point), A the medium's sky ambient, T_g
+ * the cloud's shadow: the transmittance (the second input, trilinear) where the ray from the
+ * ground point toward the light enters the box, 1 if it misses the box (or, point light,
+ * meets it only beyond the light). As the page's shader; the path tracer has no sky. sky = NULL
+ * is cv_render_physical. CV_ERR_VIEW for a bad sky value. */
 #define CV_SKY_DOUBLES 14
 CV_API(cv_render_physical_sky)
 int32_t cv_render_physical_sky(const float *density, const float *transmittance, const float *multiscatter,

@@ -469,9 +469,29 @@ static int32_t make_sky(const double *s, sky_t *k) {
     return CV_OK;
 }
 
+/* The cloud's shadow on the ground point g: the light's transmittance T at the point where the
+ * ray from g toward the light enters the grid's box (slab method; the point clamped into the
+ * box, sampled trilinear as the march samples T). Exact to the sweep's accuracy: T at a point
+ * is the light's transmittance through everything between the light and that point, and below
+ * the entry the ray is outside the box, where there is no cloud. A ray that misses the box, or
+ * (point light) meets it only beyond the light, is unshadowed: 1. A point light inside the box
+ * is met the same way (the entry before the light). The shader's groundShadow(). */
+static double ground_shadow(const volume *vol, const medium_t *md, vec3 g) {
+    const vec3 l = md->point ? v3_sub(md->pos, g) : v3_scale(md->travel, -1.0); /* point: the light at t = 1 */
+    const double lo[3] = {-vol->e.x, -vol->e.y, -vol->e.z}, hi[3] = {vol->e.x, vol->e.y, vol->e.z};
+    double te, tx;
+    if (!intersect(g, l, lo, hi, &te, &tx) || (md->point && !(te < 1.0))) return 1.0;
+    const vec3 x = v3(fmin(fmax(g.x + te * l.x, lo[0]), hi[0]), fmin(fmax(g.y + te * l.y, lo[1]), hi[1]),
+                      fmin(fmax(g.z + te * l.z, lo[2]), hi[2]));
+    footprint s;
+    footprint_at(vol, x, &s);
+    return sample01(vol->light, &s);
+}
+
 /* What a ray from the eye along d sees behind the cloud (before the light colour for the sky;
- * the ground is lit, so its radiance carries the colour): the shader's behind(). */
-static void behind(const sky_t *k, const camera *cam, const medium_t *md, vec3 d, double out[3]) {
+ * the ground is lit, so its radiance carries the colour): the shader's behind(). The ground's
+ * direct light is shadowed by the cloud (ground_shadow), the sky's is not. */
+static void behind(const sky_t *k, const camera *cam, const volume *vol, const medium_t *md, vec3 d, double out[3]) {
     if (!k->on) {
         for (int c = 0; c < 3; c++) out[c] = cam->bg[c];
         return;
@@ -489,6 +509,7 @@ static void behind(const sky_t *k, const camera *cam, const medium_t *md, vec3 d
             const double cu = -v3_dot(md->travel, k->up);
             E = cu > 0.0 ? md->power * cu : 0.0;
         }
+        if (E > 0.0) E *= ground_shadow(vol, md, hit);
         for (int c = 0; c < 3; c++) out[c] = k->albedo_pi[c] * (E + CV_PI * md->ambient) * cam->col[c];
         return;
     }
@@ -530,7 +551,7 @@ static void march_physical(const volume *vol, const camera *cam, const medium_t 
     radiance_acc a = {md, msv, msp, d, 1.0, 0.0};
     if (md->sigma_t > 0.0) march_ray(vol, cam, d, radiance_sample, radiance_tau, &a);
     double bg[3];
-    behind(sky, cam, md, d, bg);
+    behind(sky, cam, vol, md, d, bg);
     out[0] = (float)(a.C * cam->col[0] + a.Tv * bg[0]);
     out[1] = (float)(a.C * cam->col[1] + a.Tv * bg[1]);
     out[2] = (float)(a.C * cam->col[2] + a.Tv * bg[2]);

@@ -187,7 +187,7 @@ uniform float uLod;
 uniform vec3 uLightColor;       // light colour times intensity
 uniform vec3 uBackground;       // background radiance (linear)
 // The page's sky (opt-in, DrawParams.sky): behind the cloud a horizon-to-zenith gradient, and
-// below the box's bottom a Lambertian ground lit by the light and the sky (no cloud shadows).
+// below the box's bottom a Lambertian ground lit by the light (shadowed by the cloud) and the sky.
 uniform bool uSky;
 uniform vec3 uSkyUp;            // the up axis
 uniform vec3 uSkyZenith;        // radiances (linear)
@@ -229,7 +229,32 @@ float pow01(float x, float y) {
   return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
 }
 
-// What a ray sees behind the cloud: the background, or the sky and the ground.
+// (density, T) at world point x: trilinear, from the volume texture or the GPU sweep's two.
+vec2 fetch(vec3 x, vec3 toTex) {
+  vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
+  if (uSplitT) v.g = textureLod(uLightT, x * toTex + 0.5, uLod).r;
+  return vec2(clamp(v.r, 0.0, 1.0), clamp(v.g, 0.0, 1.0));
+}
+
+// The cloud's shadow on the ground point g (wasm/render.c, ground_shadow): the light's
+// transmittance T where the ray from g toward the light enters the grid's box (slab method; the
+// point clamped into the box). T at a point is the light's transmittance through everything
+// between the light and that point, and below the entry the ray is outside the box, where there
+// is no cloud: one fetch gives the shadow, exact to the sweep's accuracy. A ray that misses the
+// box, or (point light) meets it only beyond the light, is unshadowed.
+float groundShadow(vec3 g) {
+  vec3 l = uPointLight ? uLight - g : -uLight; // point: the light at t = 1
+  vec3 inv = 1.0 / mix(l, vec3(1e-12), equal(l, vec3(0.0)));
+  vec3 ta = (-uBoxHalf - g) * inv, tb = (uBoxHalf - g) * inv;
+  vec3 tlo = min(ta, tb), thi = max(ta, tb);
+  float te = max(max(tlo.x, tlo.y), max(tlo.z, 0.0));
+  float tx = min(min(thi.x, thi.y), thi.z);
+  if (tx < te || (uPointLight && te >= 1.0)) return 1.0;
+  return fetch(clamp(g + te * l, -uBoxHalf, uBoxHalf), 0.5 / uBoxHalf).y;
+}
+
+// What a ray sees behind the cloud: the background, or the sky and the ground (its direct light
+// shadowed by the cloud, its sky light not).
 vec3 behind(vec3 dir) {
   if (!uSky) return uBackground;
   float up = dot(dir, uSkyUp);
@@ -246,16 +271,10 @@ vec3 behind(vec3 dir) {
     } else {
       E = uPower * max(0.0, -dot(uLight, uSkyUp));
     }
+    if (E > 0.0) E *= groundShadow(hit);
     return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
   }
   return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
-}
-
-// (density, T) at world point x: trilinear, from the volume texture or the GPU sweep's two.
-vec2 fetch(vec3 x, vec3 toTex) {
-  vec2 v = textureLod(uVolume, x * toTex + 0.5, uLod).rg;
-  if (uSplitT) v.g = textureLod(uLightT, x * toTex + 0.5, uLod).r;
-  return vec2(clamp(v.r, 0.0, 1.0), clamp(v.g, 0.0, 1.0));
 }
 
 // One sample of density rho = v.x > 0 and light transmittance T = v.y at x, standing for a

@@ -976,6 +976,7 @@ static int time_file(const char *path, int nx, int ny, int nz) {
 static int sky_pixel(const double *sky, const double *medium, double ex, double ey, double ez, double dx, double dy, double dz,
                      float rgb[3]) {
     vol v = vol_new(4, 4, 4); /* empty: the pixel is what is behind */
+    vol_fill(&v, 0, 1);       /* and its transmittance 1: no shadow on the ground */
     double view[CV_VIEW_DOUBLES];
     view_default(view, ex, ey, ez, ex + dx, ey + dy, ez + dz);
     if (fabs(dz) > 0.9) { view[6] = 0; view[7] = 1; view[8] = 0; } /* a view up vector not along the ray */
