@@ -61,7 +61,8 @@ export const RENDER_DEFAULTS = {
 /** The sky behind the cloud for Core.renderPhysical (cv_render_physical_sky): radiances (linear)
  * at the zenith and the horizon along `up`, and a Lambertian ground (albedo per channel, or
  * null for none) at height `groundLevel` along `up` (world units), lit by the light and the
- * medium's ambient, without cloud shadows. */
+ * medium's ambient; its direct light is shadowed by the cloud (the light's T where the ray
+ * from the ground toward the light enters the grid's box). */
 export interface Sky {
   up: readonly [number, number, number];
   zenith: readonly [number, number, number];

@@ -10,7 +10,7 @@ export { CloudView };
 
 const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'model', 'order', 'slices', 'tf',
   'controls', 'jitter', 'sigma-t', 'albedo', 'g', 'ms', 'ambient', 'exposure', 'var', 'time', 'zscale',
-  'optics', 'extinction', 'reff', 'droplets', 'air-density', 'sky', 'ground', 'pathtrace'] as const;
+  'optics', 'extinction', 'reff', 'droplets', 'air-density', 'sky', 'ground', 'pathtrace', 'clouds', 'place', 'impostors'] as const;
 
 /** Reads the element's attributes through the same validation as a URL fragment. */
 function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: string[] } {
@@ -127,6 +127,9 @@ export class CloudViewElement extends ElementBase {
     else if (name === 'sky') patch.sky = state.sky;
     else if (name === 'ground') patch.ground = state.ground;
     else if (name === 'pathtrace') patch.pathtrace = state.pathtrace;
+    else if (name === 'clouds') patch.clouds = state.clouds;
+    else if (name === 'place') patch.place = state.place;
+    else if (name === 'impostors') patch.impostors = state.impostors;
     this.view.setState(patch);
   }
 }

@@ -5,12 +5,14 @@
 // tone-mapped as src/render/tonemap.ts does. The physical path also draws from the GPU sweep's
 // textures (setGpuVolume: density and T in two R32F textures, src/render/gpu-sweep.ts).
 import { createProgram, type Program } from './gl-util.js';
-import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER, MAX_OCTAVES } from './shaders.js';
+import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
+import { setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
-import { fullMedium, msBeam, octaveTable, type Medium } from '../core/scene.js';
+import { fullMedium, type Medium } from '../core/scene.js';
 import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
-import { voxelSizes } from '../core/voxel-size.js';
+import { voxelSizes, worldBox } from '../core/voxel-size.js';
+import { voxelBounds } from '../formats/grid.js';
 import type { Spacing } from '../core/scene.js';
 
 export interface DrawParams {
@@ -33,14 +35,7 @@ export interface DrawParams {
   sky?: SkyParams;
 }
 
-export interface SkyParams {
-  up: Vec3;
-  /** Linear radiances of the sky at the zenith and at the horizon. */
-  zenith: Vec3;
-  horizon: Vec3;
-  /** Ground albedo per channel (Lambertian), or null for no ground (the sky all round). */
-  groundAlbedo: Vec3 | null;
-}
+export type { SkyParams };
 
 /** The GPU sweep's textures (GpuSweep): R32F density and transmittance, (nx, ny, nz). */
 export interface GpuVolume {
@@ -54,24 +49,8 @@ export interface GpuVolume {
  * stride 1 the densities themselves. */
 export function nonEmptyBox(dims: readonly [number, number, number], rg8: Uint8Array | Uint16Array | Float32Array,
   spacing?: Spacing, stride = 2): { min: Vec3; max: Vec3 } | null {
-  const [nx, ny, nz] = dims;
-  let x0 = nx, y0 = ny, z0 = nz, x1 = -1, y1 = -1, z1 = -1;
-  let idx = 0;
-  for (let k = 0; k < nz; k++) {
-    for (let j = 0; j < ny; j++) {
-      for (let i = 0; i < nx; i++, idx++) {
-        if (rg8[stride * idx] === 0) continue;
-        if (i < x0) x0 = i; if (i > x1) x1 = i;
-        if (j < y0) y0 = j; if (j > y1) y1 = j;
-        if (k < z0) z0 = k; if (k > z1) z1 = k;
-      }
-    }
-  }
-  if (x1 < 0) return null;
-  const [hx, hy, hz] = voxelSizes(dims, spacing);
-  const lo = (i: number, n: number, h: number) => Math.max(-n * h / 2, (i - 0.5) * h - n * h / 2);
-  const hi = (i: number, n: number, h: number) => Math.min(n * h / 2, (i + 1.5) * h - n * h / 2);
-  return { min: [lo(x0, nx, hx), lo(y0, ny, hy), lo(z0, nz, hz)], max: [hi(x1, nx, hx), hi(y1, ny, hy), hi(z1, nz, hz)] };
+  const b = voxelBounds(rg8, dims, stride, 'nonzero');
+  return b && worldBox(b, dims, spacing, 0.5);
 }
 
 export class VolumeRenderer {
@@ -163,25 +142,22 @@ export class VolumeRenderer {
     gl.uniform1f(p.uniform('uLod'), Math.min(params.lod, volume.levels - 1));
     gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
     gl.uniform3fv(p.uniform('uBackground'), bg);
-    if (params.medium) this.setMediumUniforms(p, params.medium, params.exposure ?? EXPOSURE_DEFAULT);
     if (params.medium) {
+      // ms 'volume': the second texture holds M0 and the vector M1 (packRG16FWithVolume).
+      const ms = fullMedium(params.medium).ms === 'volume' ? this.volume?.ms : undefined;
+      if (ms) {
+        gl.activeTexture(gl.TEXTURE1);
+        gl.bindTexture(gl.TEXTURE_3D, ms);
+        gl.uniform1i(p.uniform('uMs'), 1);
+      }
+      setMediumUniforms(gl, p, params.medium, params.exposure ?? EXPOSURE_DEFAULT, !!ms);
       gl.uniform1i(p.uniform('uSplitT'), this.gpu ? 1 : 0);
       gl.activeTexture(gl.TEXTURE2);
       gl.bindTexture(gl.TEXTURE_3D, this.gpu ? this.gpu.transmittance : null);
       gl.uniform1i(p.uniform('uLightT'), 2);
       gl.activeTexture(gl.TEXTURE0);
-      const sky = params.sky;
-      gl.uniform1i(p.uniform('uSky'), sky ? 1 : 0);
-      if (sky) {
-        gl.uniform3fv(p.uniform('uSkyUp'), sky.up);
-        gl.uniform3fv(p.uniform('uSkyZenith'), sky.zenith);
-        gl.uniform3fv(p.uniform('uSkyHorizon'), sky.horizon);
-        gl.uniform1i(p.uniform('uHasGround'), sky.groundAlbedo ? 1 : 0);
-        gl.uniform3fv(p.uniform('uGround'), (sky.groundAlbedo ?? [0, 0, 0]).map((a) => a / Math.PI));
-        // The ground is the bottom of the grid's box along the up axis.
-        const axis = sky.up[0] !== 0 ? 0 : sky.up[1] !== 0 ? 1 : 2;
-        gl.uniform1f(p.uniform('uGroundLevel'), -half[axis]);
-      }
+      // The ground is the bottom of the grid's box along the up axis.
+      setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
     }
     gl.disable(gl.BLEND);
     gl.disable(gl.DEPTH_TEST);
@@ -222,46 +198,6 @@ export class VolumeRenderer {
     gl.drawArrays(gl.TRIANGLES, 0, 3);
     gl.bindVertexArray(null);
     gl.bindTexture(gl.TEXTURE_2D, null);
-  }
-
-  /** The physical path's light, medium, octave table and exposure (as cv_render_physical). */
-  private setMediumUniforms(p: Program, medium: Medium, exposure: number): void {
-    const gl = this.gl;
-    const m = fullMedium(medium);
-    const point = m.light.kind === 'point';
-    const [x, y, z] = m.light.xyz;
-    const len = Math.hypot(x, y, z) || 1;
-    gl.uniform1i(p.uniform('uPointLight'), point ? 1 : 0);
-    // A sun: the direction the light travels, -u.
-    gl.uniform3fv(p.uniform('uLight'), point ? [x, y, z] : [-x / len, -y / len, -z / len]);
-    gl.uniform1f(p.uniform('uPower'), point ? m.intensity : m.irradiance);
-    gl.uniform1f(p.uniform('uSigmaT'), m.sigmaT);
-    gl.uniform1f(p.uniform('uAlbedo'), m.albedo);
-    gl.uniform1f(p.uniform('uAmbient'), m.ambient);
-    gl.uniform1f(p.uniform('uAmbientExp'), m.ambientOcclusion);
-    const t = octaveTable(m);
-    const pad = (a: number[]) => Float32Array.from({ length: MAX_OCTAVES }, (_, i) => a[i] ?? 0);
-    gl.uniform1i(p.uniform('uOctaves'), t.weight.length);
-    gl.uniform1fv(p.uniform('uOctW'), pad(t.weight));
-    gl.uniform1fv(p.uniform('uOctE'), pad(t.exponent));
-    gl.uniform1fv(p.uniform('uOctK1'), pad(t.k1));
-    gl.uniform1fv(p.uniform('uOctK2'), pad(t.k2));
-    gl.uniform1fv(p.uniform('uOctK3'), pad(t.k3));
-    gl.uniform1f(p.uniform('uExposure'), exposure);
-    // ms 'volume': the second texture holds M0 and the vector M1 (packRG16FWithVolume).
-    const ms = m.ms === 'volume' ? this.volume?.ms : undefined;
-    gl.uniform1i(p.uniform('uMsVolume'), ms ? 1 : 0);
-    if (ms) {
-      gl.activeTexture(gl.TEXTURE1);
-      gl.bindTexture(gl.TEXTURE_3D, ms);
-      gl.uniform1i(p.uniform('uMs'), 1);
-      gl.activeTexture(gl.TEXTURE0);
-    }
-    const b = msBeam(m.albedo, m.g);
-    gl.uniform1f(p.uniform('uBeamExp'), b.exponent);
-    gl.uniform1f(p.uniform('uBeamK1'), b.k1);
-    gl.uniform1f(p.uniform('uBeamK2'), b.k2);
-    gl.uniform1f(p.uniform('uBeamK3'), b.k3);
   }
 
   dispose(): void {

@@ -33,6 +33,9 @@ import { followingExposure, skyFor } from './lighting.js';
 import { shadeKey, shadeParams } from './shade-request.js';
 import { firstCamera } from './first-camera.js';
 import { groundFraction } from '../render/picking.js';
+import { SceneLayer } from './scene-layer.js';
+import type { ImpostorOptions } from '../scene/lod.js';
+import type { ShadedClouds } from './protocol.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
 
@@ -88,7 +91,11 @@ export class CloudView extends EventTarget {
   private generation = 0;
   private shadedGeneration = -1;
   private lastUpload: { dims: [number, number, number]; spacing: [number, number, number]; texels: Uint8Array | Uint16Array;
-    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean } | null = null;
+    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean; clouds?: ShadedClouds } | null = null;
+  /** The scene of clouds (scene-layer.ts): draws the upload instead of the renderer while active. */
+  private scene: SceneLayer;
+  /** The upload the single-volume renderer holds. */
+  private singleHolds: unknown = null;
   private gpuShading: GpuShading;
   private lastFullShadeMs = 0;
   /** Reading plus shading one step at full resolution, last time it was not cached (ms). */
@@ -131,6 +138,7 @@ export class CloudView extends EventTarget {
     if (!gl) throw new Error('WebGL2 is not available in this browser');
     this.gl = gl;
     this.renderer = new VolumeRenderer(gl);
+    this.scene = new SceneLayer(gl);
     this.gpuShading = new GpuShading(gl);
     this.timer = new FrameTimer(gl);
     this.stats.frameSource = this.timer.source;
@@ -286,6 +294,8 @@ export class CloudView extends EventTarget {
     } else if ((reshade || stepChanged) && this.info) {
       this.setReady(false);
       this.reshade(this.dragging && !stepChanged);
+    } else if (partial.clouds !== undefined || partial.place !== undefined) {
+      this.uploadShown();
     }
     this.emit('statechange', this.state);
     this.requestRedraw();
@@ -336,6 +346,7 @@ export class CloudView extends EventTarget {
     this.worker.terminate();
     this.timer.dispose();
     this.gpuShading.dispose();
+    this.scene.dispose();
     this.renderer?.dispose();
     this.renderer = null;
     this.resizeObserver?.disconnect();
@@ -422,7 +433,8 @@ export class CloudView extends EventTarget {
     try {
       const reply = await this.worker.request({ type: 'shade', ...shadeParams(this.state, info, time, job.half, this.aheadCount()),
         ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
-          : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}) });
+          : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}),
+        ...(SceneLayer.wantsClouds(this.state) && !this.gpuShading.wanted(this.state.model) ? { clouds: true } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;
@@ -438,14 +450,15 @@ export class CloudView extends EventTarget {
         this.stats.shadeMs = gpuMs;
       }
       this.stats.shadeGpu = gpuMs !== null;
-      this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light, gpu: gpuMs !== null };
+      this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light, gpu: gpuMs !== null,
+        ...(reply.clouds ? { clouds: reply.clouds } : {}) };
       // Following the file's sun: the state shows the light of the step on screen (no re-shade).
       if (this.state.lightAuto && JSON.stringify(this.state.light) !== JSON.stringify(reply.light)) {
         this.state.light = reply.light;
         this.emit('statechange', this.state);
       }
       // The spacing the worker shaded with (true proportions, exaggerated up axis).
-      if (!this.lost && this.renderer && gpuMs === null) this.renderer.setVolume(reply.dims, reply.texels, reply.spacing);
+      if (!this.lost && this.renderer && gpuMs === null) this.uploadShown();
       this.shadedGeneration = job.generation;
       const stepChanged = this.shown?.time !== reply.time;
       this.shown = { selection: reply.selection, time: reply.time };
@@ -480,9 +493,39 @@ export class CloudView extends EventTarget {
     this.timer = new FrameTimer(this.gl);
     this.stats.frameSource = this.timer.source;
     this.gpuShading.lost();
+    this.scene.lost();
+    this.singleHolds = null;
     if (this.lastUpload?.gpu) this.reshade(false);
-    else if (this.lastUpload) this.renderer.setVolume(this.lastUpload.dims, this.lastUpload.texels, this.lastUpload.spacing);
+    else if (this.lastUpload) this.uploadShown();
     this.requestRedraw();
+  }
+
+  /** Gives the last upload to the scene (when it draws it) or to the single-volume renderer. */
+  private uploadShown(): void {
+    const up = this.lastUpload;
+    if (!up || !this.renderer || up.gpu) return;
+    let scene = false;
+    try {
+      scene = this.scene.update(up, this.state);
+    } catch (e) {
+      // A scene the context cannot hold (the atlas over its 3D texture limit): one volume instead.
+      this.fail(`scene: ${(e as Error).message}; drawing the field as one volume`);
+      this.scene.active = false;
+    }
+    if (!scene && this.singleHolds !== up) {
+      this.renderer.setVolume(up.dims, up.texels, up.spacing);
+      this.singleHolds = up;
+    }
+  }
+
+  /** The scene's impostor policy (src/scene/lod.ts), live: benchmarks and tests tune it. */
+  get impostorOptions(): ImpostorOptions {
+    return this.scene.impostorOptions;
+  }
+
+  /** Whether the ground is drawn under the sky: the state's choice, else on for a sky of clouds. */
+  get groundShown(): boolean {
+    return this.scene.groundShown(this.state);
   }
 
   // --- drawing ----------------------------------------------------------------------------
@@ -522,20 +565,24 @@ export class CloudView extends EventTarget {
     const still = this.pathtraceFrame(w, h);
     this.stats.pathtrace = still ? { spp: still.spp, maxSpp: PATHTRACE_MAX_SPP, width: still.width, height: still.height } : null;
     if (frameTime !== undefined) this.timer.begin();
+    const medium: Medium | undefined = physical ? { light: this.lastUpload!.light, sigmaT: this.lastUpload!.sigmaT, ...scattering(st, this.info?.optics),
+      ms: this.lastUpload!.gpu && st.ms === 'volume' ? true : st.ms, ambient: st.ambient } : undefined;
+    const sky = physical && st.sky ? skyFor({ ...st, ground: this.groundShown }) : undefined;
     if (still) this.renderer.drawImage(still.rgba!, still.width, still.height, w, h);
+    else if (this.scene.active && medium) this.scene.draw(cam, { slices: choice.slices, jitter: st.jitter, lightColor: st.color, lightIntensity: st.intensity,
+      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors }, w, h);
     else this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
       lightColor: st.color, lightIntensity: st.intensity,
       background: physical ? this.backgroundRadiance : this.background,
-      medium: physical ? { light: this.lastUpload!.light, sigmaT: this.lastUpload!.sigmaT, ...scattering(st, this.info?.optics), ms: this.lastUpload!.gpu && st.ms === 'volume' ? true : st.ms, ambient: st.ambient } : undefined,
-      exposure: physical ? this.followingExposure() : st.exposure,
-      sky: physical && st.sky ? skyFor(st) : undefined }, w, h);
+      medium, exposure: physical ? this.followingExposure() : st.exposure, sky }, w, h);
     // drawNow: one pixel read back waits for the GPU, so its time is the frame's, not the call's.
     // A page frame never waits (a readback per frame stalls a GPU's pipeline): the frame timer
     // reads a GPU timer query frames later, or takes the time since the last frame.
     if (frameTime === undefined) this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, new Uint8Array(4));
     else this.timer.end(frameTime);
     const ms = performance.now() - t0;
-    recordFrame(this.stats, this.timer, frameTime ?? performance.now(), choice, this.renderer.textureBytes, this.lastUpload?.dims ?? null);
+    this.stats.scene = this.scene.stats;
+    recordFrame(this.stats, this.timer, frameTime ?? performance.now(), choice, this.scene.active ? this.scene.textureBytes : this.renderer.textureBytes, this.lastUpload?.dims ?? null);
     this.emit('frame', { ms: this.stats.frameMs, source: this.stats.frameSource, slices: choice.slices, lod: choice.lod });
     return ms;
   }

@@ -3,6 +3,7 @@
 // still; and the one place that fills the per-frame part after a draw.
 import type { FrameTimer, FrameTimeSource } from './frame-timer.js';
 import type { SliceChoice } from '../render/slices.js';
+import type { SceneStats } from '../render/scene-renderer.js';
 
 export interface ViewStats {
   /** Median frame time over the last second, ms, of the kind frameSource names (src/view/frame-timer.ts). */
@@ -25,10 +26,13 @@ export interface ViewStats {
   /** The path-traced still on screen (null: the real-time image): its samples per pixel, the
    * cap it stops at and its size (half the canvas). */
   pathtrace: { spp: number; maxSpp: number; width: number; height: number } | null;
+  /** The scene of clouds, when it draws the field (src/render/scene-renderer.ts): instances,
+   * impostors drawn and captured in the last frame, atlas size. */
+  scene: SceneStats | null;
 }
 
 export function emptyStats(): ViewStats {
-  return { frameMs: 0, frameSource: 'frame', fps: 0, shadeMs: 0, shadeHalf: false, shadeGpu: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null };
+  return { frameMs: 0, frameSource: 'frame', fps: 0, shadeMs: 0, shadeHalf: false, shadeGpu: false, slices: 0, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null, scene: null };
 }
 
 /** After a draw: the frame time (median of the last second, per the timer's source), slices,

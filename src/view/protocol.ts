@@ -50,7 +50,9 @@ export type ToWorker =
       multiscatter?: { albedo: number; g: number };
       /** The page sweeps the light on the GPU (src/render/gpu-sweep.ts): for the physical model
        * and a sun at full resolution, reply with the sanitised densities instead of T. */
-      gpu?: boolean }
+      gpu?: boolean;
+      /** Physical models: also label the field's separate clouds (the scene, src/scene). */
+      clouds?: boolean }
   /** One batch of the progressive path-traced still: one sample per pixel of some rows (as
    * many as take about PATHTRACE_BATCH_MS), added to the worker's running sums. A new `key`
    * (any change of field, light, medium, camera or size) starts the sums afresh. The field,
@@ -132,6 +134,8 @@ export type FromWorker =
       selection: string; time: number;
       /** True when the step came from the worker's cache of shaded steps (shaded ahead). */
       cached: boolean;
+      /** With `clouds`: the field's separate clouds. */
+      clouds?: ShadedClouds;
       /** Reading the step (0 when it was already in memory), ms. */
       readMs: number;
       /** The step's values (min, max, histogram, ...). */
@@ -141,3 +145,10 @@ export type FromWorker =
   | { type: 'traced'; id: number; key: string; spp: number; rows: number; width: number; height: number; rgb: Float32Array;
       ms: number; sigmaT: number; light: Light; spacing: [number, number, number] }
   | { type: 'error'; id: number; message: string };
+
+/** A shaded field's separate clouds (wasm/clouds.c, 26-connected non-empty voxels): one label per
+ * voxel (0: empty), and each cloud's label and inclusive voxel bounds. */
+export interface ShadedClouds {
+  labels: Uint32Array;
+  list: { label: number; bounds: [number, number, number, number, number, number] }[];
+}

@@ -1,5 +1,6 @@
 // What a shade depends on, and the request the worker gets for it: the view state's light,
-// model, optics, transfer function and proportions (everything else is applied when drawing).
+// model, optics, transfer function, proportions and whether the clouds are labelled (everything
+// else is applied when drawing).
 import { FILE_SUN, type LoadedInfo } from './protocol.js';
 import { formatTransfer } from './transfer.js';
 import { opticsOptions, scattering, type ViewState } from './state.js';
@@ -8,7 +9,7 @@ import { opticsOptions, scattering, type ViewState } from './state.js';
 export function shadeKey(s: ViewState, optics: LoadedInfo['optics'] | undefined): string {
   return JSON.stringify([s.lightAuto ? FILE_SUN : s.light, s.model, s.model === 'thesis' ? 0 : s.sigmaT, opticsOptions(s), s.extinction,
     s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf), s.up, s.zscale,
-    s.ms === 'volume' && s.model !== 'thesis' ? scattering(s, optics) : null]);
+    s.ms === 'volume' && s.model !== 'thesis' ? scattering(s, optics) : null, s.clouds !== 'whole' && s.model !== 'thesis']);
 }
 
 /** What a shade request (and the path tracer, which traces the same field) says about the field. */

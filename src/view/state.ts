@@ -5,8 +5,11 @@ import { isSimSrc, parseSimSrc } from '../sim/sim-src.js';
 import { MEDIUM_DEFAULTS, ORDERS, RENDER_DEFAULTS, type Light, type Order } from '../core/scene.js';
 import { DEFAULT_TF, formatTransfer, parseTransfer, type TransferFunction } from './transfer.js';
 import type { Vec3 } from '../render/camera.js';
+import { formatPlacements, parsePlacements, type Placement } from '../scene/placement.js';
 
 export type UpAxis = 'z' | 'y';
+export type CloudsMode = 'auto' | 'whole' | 'split';
+export const CLOUDS_MODES: readonly CloudsMode[] = ['auto', 'whole', 'split'];
 export type Slices = 'thesis' | 'auto' | number;
 import { MODELS, type Model } from '../core/models.js';
 import { OPTICS_MODES, type OpticsMode, type OpticsOptions } from '../optics/optics.js';
@@ -55,10 +58,18 @@ export interface ViewState {
   exposure: number;
   /** Physical path: a horizon-to-zenith sky and a ground under the grid instead of a flat background. */
   sky: boolean;
-  /** With the sky: a Lambertian ground at the bottom of the grid's box, lit by the light and the sky
-   * (no cloud shadows yet). Off by default: under a single cloud (the Disney cloud) the box's
-   * bottom is the cloud's base, not the ground. */
-  ground: boolean;
+  /** With the sky: a Lambertian ground at the bottom of the grid's box, lit by the light and the sky,
+   * with the clouds' shadows. null (the default): on for a sky of several clouds (the scene's
+   * split found two or more), off for one cloud (under the Disney cloud the box's bottom is the
+   * cloud's base, not the ground). */
+  ground: boolean | null;
+  /** Physical models: draw the field as a scene of its separate clouds (src/scene: each cloud its
+   * own box and atlas tile) — 'auto': when it has two or more; 'whole': one volume. */
+  clouds: CloudsMode;
+  /** Copies of the field in the scene (src/scene/placement.ts); empty: the field once, where it is. */
+  place: Placement[];
+  /** The scene: far clouds drawn from impostors (src/scene/lod.ts). */
+  impostors: boolean;
   /** Physical models: a progressive path-traced still (Core.renderPathtrace in the worker, at
    * half the canvas resolution) instead of the real-time image; restarts on any change. */
   pathtrace: boolean;
@@ -107,7 +118,10 @@ export const DEFAULT_STATE: ViewState = {
   ambient: MEDIUM_DEFAULTS.ambient,
   exposure: 2,
   sky: true,
-  ground: false,
+  ground: null,
+  clouds: 'auto',
+  place: [],
+  impostors: true,
   pathtrace: false,
   tf: DEFAULT_TF,
   variable: null,
@@ -273,6 +287,15 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
           if (value !== '0' && value !== '1') throw new Error('ground: expected 0 or 1');
           state.ground = value === '1';
           break;
+        case 'clouds':
+          if (!(CLOUDS_MODES as readonly string[]).includes(value)) throw new Error(`clouds: expected one of ${CLOUDS_MODES.join(', ')}`);
+          state.clouds = value as CloudsMode;
+          break;
+        case 'place': state.place = parsePlacements(value); break;
+        case 'impostors':
+          if (value !== '0' && value !== '1') throw new Error('impostors: expected 0 or 1');
+          state.impostors = value === '1';
+          break;
         case 'pt':
           if (value !== '0' && value !== '1') throw new Error('pt: expected 0 or 1');
           state.pathtrace = value === '1';
@@ -323,12 +346,15 @@ export function formatFragment(s: ViewState): string {
   if (s.g !== null) parts.push(['g', num(s.g)]);
   parts.push(['ms', s.ms === 'volume' ? 'volume' : s.ms ? '1' : '0'], ['ambient', num(s.ambient)], ['exposure', num(s.exposure)]);
   if (!s.sky) parts.push(['sky', '0']);
-  if (s.ground) parts.push(['ground', '1']);
+  if (s.ground !== null) parts.push(['ground', s.ground ? '1' : '0']);
+  if (s.clouds !== 'auto') parts.push(['clouds', s.clouds]);
+  if (s.place.length) parts.push(['place', formatPlacements(s.place)]);
+  if (!s.impostors) parts.push(['impostors', '0']);
   if (s.pathtrace) parts.push(['pt', '1']);
   // Keep ',', ';' and ':' readable: they are legal in a fragment.
   const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');
-  // "+" joins summed variables: kept literal (parseFragment reads it back as a space, then "+").
-  return parts.map(([k, v]) => `${k}=${k === 'var' ? enc(v).replace(/%2B/g, '+') : enc(v)}`).join('&');
+  // "+" joins summed variables and copies: kept literal (parseFragment reads it back as a space, then "+").
+  return parts.map(([k, v]) => `${k}=${k === 'var' || k === 'place' ? enc(v).replace(/%2B/g, '+') : enc(v)}`).join('&');
 }
 
 /** True when a selection survives a link (validateVariable accepts it unchanged). */

@@ -16,7 +16,8 @@ import { displaySpacing } from '../core/voxel-size.js';
 import { metresPerWorldUnit, modelExtinction, type OpticsOptions } from '../optics/optics.js';
 import { checkSelection, chooseSelection, openSource, readField, type Field } from './datasets.js';
 import { StepCache, aheadSteps, stepKey } from './step-cache.js';
-import { FILE_SUN, type FromWorker, type StepInfo, type ToWorker } from './protocol.js';
+import { FILE_SUN, type FromWorker, type ShadedClouds, type StepInfo, type ToWorker } from './protocol.js';
+import { labelClouds, type CloudExports } from '../core/clouds.js';
 import type { Light, Medium, RenderView } from '../core/scene.js';
 import { defaultSun, enuToWorld, fileSuns, type SunChoice } from '../sky/sun-light.js';
 
@@ -54,7 +55,7 @@ function lightFor(m: Pick<ShadeMsg, 'light' | 'up'>, time: number): Light {
 }
 
 interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number; density?: Float32Array;
-  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light }
+  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light; clouds?: ShadedClouds }
 const steps = new StepCache<Shaded>();
 
 const post = (m: FromWorker, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
@@ -176,15 +177,27 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
     : null;
   const texels = m.model === 'thesis' ? packRG8(copy, r.intensity!)
     : msv ? packRG16FWithVolume(copy, r.transmittance, msv.multiscatter) : packRG16F(copy, r.transmittance);
-  return { dims, spacing, texels, ms: r.ms + (msv?.ms ?? 0), replaced, model: m.model, step: field.info, sigmaT, light };
+  // The scene's clouds: connected components of the non-empty voxels (wasm/clouds.c).
+  const clouds = m.clouds && m.model !== 'thesis' ? cloudsOf(c.exports as unknown as CloudExports, copy, dims) : undefined;
+  return { dims, spacing, texels, ms: r.ms + (msv?.ms ?? 0), replaced, model: m.model, step: field.info, sigmaT, light, ...(clouds ? { clouds } : {}) };
+}
+
+function cloudsOf(x: CloudExports, density: Float32Array, dims: [number, number, number]): ShadedClouds {
+  const r = labelClouds(x, density, dims);
+  return { labels: r.labels, list: r.clouds.map((c) => ({ label: c.label, bounds: c.box })) };
 }
 
 function reply(m: ShadeMsg, s: Shaded, half: boolean, cached: boolean, readMs: number, keepCopy: boolean): void {
   // The cache keeps its texels; the page gets a copy it owns.
   const texels = keepCopy ? s.texels.slice() : s.texels;
   const density = s.density && keepCopy ? s.density.slice() : s.density;
+  // Clouds shaded ahead without being asked for are not sent (the page did not ask for them).
+  const clouds = m.clouds && s.clouds ? (keepCopy ? { labels: s.clouds.labels.slice(), list: s.clouds.list } : s.clouds) : undefined;
+  const transfer: Transferable[] = [texels.buffer];
+  if (density) transfer.push(density.buffer);
+  if (clouds) transfer.push(clouds.labels.buffer);
   post({ type: 'shaded', id: m.id, dims: s.dims, spacing: s.spacing, texels, ms: s.ms, half, replaced: s.replaced, model: s.model, sigmaT: s.sigmaT, light: s.light,
-    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}) }, density ? [texels.buffer, density.buffer] : [texels.buffer]);
+    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}), ...(clouds ? { clouds } : {}) }, transfer);
 }
 
 async function shade(m: ShadeMsg): Promise<void> {
@@ -192,7 +205,9 @@ async function shade(m: ShadeMsg): Promise<void> {
   steps.setContext(contextOf(m));
   const key = stepKey(m.selection, m.time);
   // A GPU request wants densities, not a cached T.
-  const hit = m.gpu ? undefined : steps.get(key);
+  // A cached step shaded without its clouds labelled does not answer a request for them.
+  const cached = m.gpu ? undefined : steps.get(key);
+  const hit = cached && (!m.clouds || cached.clouds || cached.model === 'thesis') ? cached : undefined;
   if (hit) {
     // A full-resolution step shaded ahead also answers a half-resolution request.
     reply(m, hit, false, true, 0, true);
@@ -200,7 +215,7 @@ async function shade(m: ShadeMsg): Promise<void> {
     const { field, readMs } = await fieldFor(m.selection, m.time, m.optics);
     const s = await shadeField(field, m, m.half);
     // Densities for the GPU are not a shaded step: not cached.
-    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength, keepSet(m));
+    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0), keepSet(m));
     reply(m, s, m.half, false, readMs, stored);
   }
   planAhead(m);
@@ -246,7 +261,7 @@ async function pumpOne(): Promise<void> {
     const f = await readField(need(), p.m.selection, t, p.m.optics);
     const s = await shadeField({ ...f, key: fieldKey(p.m.selection, t, p.m.optics), densities: null }, p.m, false);
     // Stored only if the plan still holds (no newer request changed the light or the data).
-    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength, keepSet(p.m))) plan = null;
+    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0), keepSet(p.m))) plan = null;
   } catch {
     // A step that cannot be read is reported when it is shown, not ahead of time.
     if (plan === p) plan = null;

@@ -1,6 +1,6 @@
 // The folders of src/ import each other one way only: the page (src/app) and the custom element
 // (src/embed) are built on the view (src/view), which is built on the readers, the core and the
-// renderer and the simulation (src/sim); the CLI on those alone. A source file that imports against this fails here.
+// renderer, the scene of clouds (src/scene) and the simulation (src/sim); the CLI on those alone. A source file that imports against this fails here.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readdirSync, readFileSync, statSync } from 'node:fs';
@@ -8,7 +8,7 @@ import { dirname, join, relative, resolve, sep } from 'node:path';
 import { root } from '../helpers.mjs';
 
 const src = join(root, 'src');
-const LOWER = ['core', 'formats', 'optics', 'render', 'sky', 'sim'];
+const LOWER = ['core', 'formats', 'optics', 'render', 'scene', 'sky', 'sim'];
 /** What each folder of src/ may import besides itself. */
 const ALLOWED = {
   app: ['view', ...LOWER],

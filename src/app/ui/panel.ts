@@ -263,7 +263,7 @@ export class Panel {
     if (typeof s.slices === 'number') this.manual.value = String(s.slices);
     this.lod.checked = s.lod;
     this.sky.checked = s.sky;
-    this.ground.checked = s.ground;
+    this.ground.checked = s.ground ?? this.view.groundShown;
     this.ground.disabled = !s.sky;
     this.pathtrace.checked = s.pathtrace;
     this.up.value = s.up;

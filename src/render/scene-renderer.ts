@@ -1,0 +1,310 @@
+// A scene of many clouds drawn in one pass (SCENE_FRAGMENT_SHADER): the clouds of a shaded field
+// in one atlas texture (src/scene/atlas.ts), in one or more copies (src/scene/placement.ts),
+// each instance's level of detail chosen per frame (src/scene/lod.ts), and far instances drawn
+// from impostors: images of the cloud on a camera-facing quad, captured with the same shader and
+// captured again when the view has turned by more than impostorDeg or the light has changed.
+// The physical path only (density and T in the texture).
+import { createProgram, type Program } from './gl-util.js';
+import { VERTEX_SHADER } from './shaders.js';
+import { SCENE_FRAGMENT_SHADER } from './scene-shaders.js';
+import { uploadVolume, type VolumeTexture } from './volume-texture.js';
+import { basis, type Camera, type Vec3 } from './camera.js';
+import { setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { fullMedium, type Light, type Medium, type Spacing } from '../core/scene.js';
+import { voxelSizes, boxHalf } from '../core/voxel-size.js';
+import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
+import type { Atlas } from '../scene/atlas.js';
+import { boxBlock, findOccluders, instanceTable, sceneInstances, TABLE_TEXELS, type Instance, type InstanceDraw } from '../scene/instances.js';
+import type { Placement } from '../scene/placement.js';
+import { chooseDraws, impostorBasis, impostorStale, IMPOSTOR_DEFAULTS, type ImpostorOptions, type ImpostorView } from '../scene/lod.js';
+
+export interface SceneDrawParams {
+  slices: number;
+  jitter: number;
+  lightColor: Vec3;
+  lightIntensity: number;
+  /** Background radiance (linear), seen where there is no sky. */
+  background: Vec3;
+  medium: Medium;
+  exposure?: number;
+  sky?: SkyParams;
+  /** Far clouds as impostors (default on where the context can render half floats). */
+  impostors?: boolean;
+}
+
+/** The uniform buffer binding point of the instances' boxes. */
+const BOXES_BINDING = 0;
+
+/** Texels per side of an impostor's image. */
+export const IMPOSTOR_RES = 128;
+
+export interface SceneStats {
+  instances: number;
+  impostors: number;
+  /** Impostors captured during the last frame. */
+  captured: number;
+  atlas: [number, number, number];
+  textureBytes: number;
+}
+
+export class SceneRenderer {
+  private program: Program;
+  private vao: WebGLVertexArrayObject | null;
+  private atlasTex: VolumeTexture | null = null;
+  private table: WebGLTexture | null = null;
+  private boxes: WebGLBuffer | null = null;
+  private atlas: Atlas | null = null;
+  private dims: [number, number, number] = [1, 1, 1];
+  private spacing: Spacing | undefined;
+  private instances: Instance[] = [];
+  private occluders: number[][] = [];
+  private occludersKey = '';
+  /** Impostor images: one layer per instance that has one, and what each was captured from. */
+  private impostorTex: WebGLTexture | null = null;
+  private impostorLayers = 0;
+  private fbo: WebGLFramebuffer | null = null;
+  private views: (ImpostorView | null)[] = [];
+  private freeLayers: number[] = [];
+  private readonly canImpostors: boolean;
+  options: ImpostorOptions = { ...IMPOSTOR_DEFAULTS };
+  stats: SceneStats = { instances: 0, impostors: 0, captured: 0, atlas: [0, 0, 0], textureBytes: 0 };
+
+  constructor(private gl: WebGL2RenderingContext) {
+    this.program = createProgram(gl, VERTEX_SHADER, SCENE_FRAGMENT_SHADER);
+    // Once: setting a block's binding changes the program (ANGLE rebuilds its pipeline), so
+    // doing it per frame cost SwiftShader ~0.5 s a frame.
+    gl.uniformBlockBinding(this.program.program, gl.getUniformBlockIndex(this.program.program, 'Boxes'), BOXES_BINDING);
+    this.vao = gl.createVertexArray();
+    this.canImpostors = gl.getExtension('EXT_color_buffer_float') !== null;
+  }
+
+  /** The largest 3D texture side this context allows (the atlas's limit). */
+  get maxTextureSide(): number {
+    return this.gl.getParameter(this.gl.MAX_3D_TEXTURE_SIZE) as number;
+  }
+
+  /** Uploads an atlas of the field's clouds (dims, spacing: the field's) and places its copies. */
+  setScene(atlas: Atlas, dims: [number, number, number], spacing: Spacing | undefined, placements: readonly Placement[]): void {
+    this.atlas = atlas;
+    this.dims = dims;
+    this.spacing = spacing;
+    this.atlasTex = uploadVolume(this.gl, this.atlasTex, atlas.dims, atlas.texels);
+    this.setPlacements(placements);
+  }
+
+  /** New placements of the same atlas (no upload). */
+  setPlacements(placements: readonly Placement[]): void {
+    if (!this.atlas) return;
+    this.instances = sceneInstances(this.atlas, this.dims, this.spacing, placements);
+    this.occludersKey = '';
+    this.resetImpostors();
+  }
+
+  get instanceList(): readonly Instance[] {
+    return this.instances;
+  }
+
+  private occludersFor(light: Light): number[][] {
+    const key = JSON.stringify(light);
+    if (key !== this.occludersKey) {
+      this.occluders = findOccluders(this.instances, light);
+      this.occludersKey = key;
+      this.resetImpostors(); // the light moved: every impostor is stale
+    }
+    return this.occluders;
+  }
+
+  draw(camera: Camera, params: SceneDrawParams, width: number, height: number): void {
+    const gl = this.gl;
+    const m = fullMedium(params.medium);
+    const exposure = params.exposure ?? EXPOSURE_DEFAULT;
+    if (!this.atlas || !this.atlasTex || !this.instances.length) {
+      const c = params.background.map((v) => toneMap(v, exposure));
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.viewport(0, 0, width, height);
+      gl.clearColor(c[0], c[1], c[2], 1);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+      return;
+    }
+    const occluders = this.occludersFor(m.light);
+    const useImpostors = (params.impostors ?? true) && this.canImpostors;
+    const wanted = chooseDraws(this.instances, camera, width, useImpostors ? this.options : null);
+    const draws: InstanceDraw[] = wanted.map((w) => ({ stepScale: w.stepScale, impostor: null }));
+    // Layers: released by the instances marched this frame, enough for those that want one.
+    wanted.forEach((w, i) => { if (!w.impostor) this.release(i); });
+    this.ensureImpostorLayers(wanted.filter((w) => w.impostor).length);
+    // Capture the stale impostors (at most maxCapturesPerFrame; the rest are marched this frame).
+    const toCapture: number[] = [];
+    wanted.forEach((w, i) => {
+      if (!w.impostor) return;
+      let v = this.views[i];
+      if (!v || impostorStale(v, this.instances[i], camera, this.options)) {
+        if (toCapture.length >= this.options.maxCapturesPerFrame) return;
+        v = { ...impostorBasis(this.instances[i], camera.eye, camera.up), layer: v?.layer ?? this.freeLayers.pop()! };
+        this.views[i] = v;
+        toCapture.push(i);
+      }
+      draws[i].impostor = v;
+    });
+    const common = (p: Program) => this.setCommon(p, params, m, exposure);
+    if (toCapture.length) {
+      // Captures read the table without impostors.
+      const plain = draws.map((d) => ({ stepScale: d.stepScale, impostor: null }));
+      this.uploadTable(instanceTable(this.instances, this.atlas, this.dims, this.spacing, occluders, plain), plain);
+      for (const i of toCapture) this.capture(i, this.views[i]!, params, common);
+    }
+    const layers = draws.filter((d) => d.impostor).length;
+    const captured = toCapture.length;
+    this.uploadTable(instanceTable(this.instances, this.atlas, this.dims, this.spacing, occluders, draws), draws);
+    const p = this.program;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, width, height);
+    gl.useProgram(p.program);
+    common(p);
+    const b = basis(camera);
+    gl.uniform3fv(p.uniform('uEye'), camera.eye);
+    gl.uniform3fv(p.uniform('uForward'), b.forward);
+    gl.uniform3fv(p.uniform('uRight'), b.right);
+    gl.uniform3fv(p.uniform('uUp'), b.up);
+    gl.uniform1f(p.uniform('uTanHalf'), Math.tan((camera.fovDeg * Math.PI) / 360));
+    gl.uniform2f(p.uniform('uViewport'), width, height);
+    gl.uniform1i(p.uniform('uCapture'), 0);
+    gl.uniform1i(p.uniform('uFirst'), 0);
+    gl.uniform1i(p.uniform('uCount'), this.instances.length);
+    this.fullScreen();
+    this.stats = { instances: this.instances.length, impostors: layers, captured, atlas: [...this.atlas.dims],
+      textureBytes: this.atlasTex.bytes + this.impostorLayers * IMPOSTOR_RES * IMPOSTOR_RES * 8 };
+  }
+
+  /** Draws instance i alone into impostor layer `layer`, from the camera's eye toward its centre. */
+  private capture(i: number, view: ImpostorView, params: SceneDrawParams, common: (p: Program) => void): void {
+    const gl = this.gl, p = this.program;
+    this.fbo ??= gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbo);
+    gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, this.impostorTex, 0, view.layer);
+    gl.viewport(0, 0, IMPOSTOR_RES, IMPOSTOR_RES);
+    gl.useProgram(p.program);
+    common(p);
+    // Not sampling the images while drawing into one of them (a feedback loop WebGL refuses).
+    gl.activeTexture(gl.TEXTURE3);
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, null);
+    gl.activeTexture(gl.TEXTURE0);
+    const dist = Math.hypot(view.centre[0] - view.eye[0], view.centre[1] - view.eye[1], view.centre[2] - view.eye[2]);
+    gl.uniform3fv(p.uniform('uEye'), view.eye);
+    gl.uniform3fv(p.uniform('uForward'), view.normal);
+    gl.uniform3fv(p.uniform('uRight'), view.right);
+    gl.uniform3fv(p.uniform('uUp'), view.up);
+    // The quad spans the bounding sphere's radius on each side of the centre.
+    gl.uniform1f(p.uniform('uTanHalf'), view.radius / dist);
+    gl.uniform2f(p.uniform('uViewport'), IMPOSTOR_RES, IMPOSTOR_RES);
+    gl.uniform1i(p.uniform('uCapture'), 1);
+    gl.uniform1i(p.uniform('uFirst'), i);
+    gl.uniform1i(p.uniform('uCount'), 1);
+    // A fixed sample offset: the image is magnified and filtered, per-pixel noise would show.
+    gl.uniform1f(p.uniform('uJitter'), params.jitter >= 0 ? params.jitter : 0.5);
+    this.fullScreen();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  }
+
+  private setCommon(p: Program, params: SceneDrawParams, m: ReturnType<typeof fullMedium>, exposure: number): void {
+    const gl = this.gl;
+    gl.useProgram(p.program);
+    const ms = m.ms === 'volume' && this.atlasTex!.ms ? this.atlasTex!.ms : null;
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_3D, this.atlasTex!.texture);
+    gl.uniform1i(p.uniform('uAtlas'), 0);
+    gl.activeTexture(gl.TEXTURE1);
+    gl.bindTexture(gl.TEXTURE_3D, ms);
+    gl.uniform1i(p.uniform('uAtlasMs'), 1);
+    gl.activeTexture(gl.TEXTURE2);
+    gl.bindTexture(gl.TEXTURE_2D, this.table);
+    gl.uniform1i(p.uniform('uTable'), 2);
+    gl.activeTexture(gl.TEXTURE3);
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.impostorTex);
+    gl.uniform1i(p.uniform('uImpostors'), 3);
+    gl.activeTexture(gl.TEXTURE0);
+    const a = this.atlas!.dims;
+    gl.uniform3f(p.uniform('uAtlasInv'), 1 / a[0], 1 / a[1], 1 / a[2]);
+    const h = voxelSizes(this.dims, this.spacing);
+    const half = boxHalf(this.dims, this.spacing);
+    gl.uniform1f(p.uniform('uStep'), 2 * Math.hypot(half[0], half[1], half[2]) / Math.max(1, params.slices));
+    gl.uniform3f(p.uniform('uInvVoxel'), 1 / h[0], 1 / h[1], 1 / h[2]);
+    gl.uniform1f(p.uniform('uJitter'), params.jitter);
+    gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
+    gl.uniform3fv(p.uniform('uBackground'), params.background);
+    setMediumUniforms(gl, p, m, exposure, ms !== null);
+    // The ground: the bottom of the field's box along the up axis.
+    setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
+  }
+
+  private uploadTable(data: Float32Array, draws: readonly InstanceDraw[]): void {
+    const gl = this.gl;
+    this.boxes ??= gl.createBuffer();
+    gl.bindBuffer(gl.UNIFORM_BUFFER, this.boxes);
+    gl.bufferData(gl.UNIFORM_BUFFER, boxBlock(this.instances, draws), gl.DYNAMIC_DRAW);
+    gl.bindBufferBase(gl.UNIFORM_BUFFER, BOXES_BINDING, this.boxes);
+    this.table ??= gl.createTexture();
+    gl.activeTexture(gl.TEXTURE2);
+    gl.bindTexture(gl.TEXTURE_2D, this.table);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, TABLE_TEXELS, data.length / (4 * TABLE_TEXELS), 0, gl.RGBA, gl.FLOAT, data);
+    gl.activeTexture(gl.TEXTURE0);
+  }
+
+  /** Makes room for n impostor images; a larger texture starts every impostor afresh. */
+  private ensureImpostorLayers(n: number): void {
+    if (n === 0 || n <= this.impostorLayers) return;
+    const gl = this.gl;
+    if (this.impostorTex) gl.deleteTexture(this.impostorTex);
+    const layers = Math.max(n, 2 * this.impostorLayers, 8);
+    this.impostorTex = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.impostorTex);
+    gl.texStorage3D(gl.TEXTURE_2D_ARRAY, 1, gl.RGBA16F, IMPOSTOR_RES, IMPOSTOR_RES, layers);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    this.impostorLayers = layers;
+    this.resetImpostors();
+  }
+
+  /** Forgets every impostor image (the light or the placements changed, or the texture grew). */
+  private resetImpostors(): void {
+    this.views = this.instances.map(() => null);
+    this.freeLayers = Array.from({ length: this.impostorLayers }, (_, l) => this.impostorLayers - 1 - l);
+  }
+
+  private release(i: number): void {
+    const v = this.views[i];
+    if (!v) return;
+    this.freeLayers.push(v.layer);
+    this.views[i] = null;
+  }
+
+  private fullScreen(): void {
+    const gl = this.gl;
+    gl.disable(gl.BLEND);
+    gl.disable(gl.DEPTH_TEST);
+    gl.bindVertexArray(this.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+  }
+
+  dispose(): void {
+    const gl = this.gl;
+    if (this.atlasTex) {
+      gl.deleteTexture(this.atlasTex.texture);
+      if (this.atlasTex.ms) gl.deleteTexture(this.atlasTex.ms);
+    }
+    if (this.table) gl.deleteTexture(this.table);
+    if (this.boxes) gl.deleteBuffer(this.boxes);
+    if (this.impostorTex) gl.deleteTexture(this.impostorTex);
+    if (this.fbo) gl.deleteFramebuffer(this.fbo);
+    gl.deleteProgram(this.program.program);
+    gl.deleteVertexArray(this.vao);
+    this.atlasTex = null;
+    this.atlas = null;
+  }
+}

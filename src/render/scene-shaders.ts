@@ -1,0 +1,393 @@
+// GLSL ES 3.00 for a scene of many clouds in one full-screen pass (src/render/scene-renderer.ts).
+// The clouds sit in one 3D texture (the atlas, src/scene/atlas.ts); each instance (a cloud in a
+// copy) is a row of the instance table (src/scene/instances.ts): an affine map from world to
+// atlas voxels, its box, its tile's clamp, its occluders and, far away, its impostor.
+//
+// Per pixel: the ray's spans in every instance's box (at most MAX_HITS, nearest first) and the
+// impostors it crosses (at most MAX_IMPOSTOR_HITS); then one march along the ray on the lattice
+// t = (m + j) ds of the single-volume shader (shaders.ts), jumping over the gaps between
+// spans. A sample sums the densities of every span it is in (the clouds of one field never
+// share a trilinear cell, so a field split into clouds draws as the field; overlapping copies
+// add up, in the right order whatever their boxes do) and takes the density-weighted mean of
+// their T and multiple-scattering values; an impostor composites where the ray crosses its
+// plane. The light's transmittance from other copies is looked up along the light (occluders:
+// T of the occluder at the point where the ray toward the light enters its box is the light's
+// transmittance through it); the ground is shadowed the same way.
+import { TONEMAP_GLSL } from './tonemap.js';
+import { MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES } from './shaders.js';
+import { MEDIUM_MIN_R2 } from '../core/scene.js';
+import { MAX_INSTANCES, MAX_OCCLUDERS } from '../scene/instances.js';
+
+/** Most instance spans one ray keeps (the nearest). */
+export const MAX_HITS = 8;
+/** Most impostors one ray composites (the nearest). */
+export const MAX_IMPOSTOR_HITS = 4;
+
+const MIN_R2 = MEDIUM_MIN_R2.toExponential();
+
+export const SCENE_FRAGMENT_SHADER = `#version 300 es
+precision highp float;
+precision highp int;
+precision highp sampler3D;
+precision highp sampler2D;
+precision highp sampler2DArray;
+
+uniform sampler3D uAtlas;       // RG: density rho in [0, 1], the light's transmittance T
+uniform sampler3D uAtlasMs;     // RGBA: M0, M1 (ms 'volume')
+uniform vec3 uAtlasInv;         // 1 / the atlas's size in voxels
+uniform sampler2D uTable;       // the instance table: TABLE_TEXELS RGBA32F texels per row
+// The instances' world boxes (the table's texels 0 and 1) in a uniform block: every ray tests
+// every box, and a block is read far faster than a texture (SwiftShader: ~3x per instance).
+layout(std140) uniform Boxes {
+  vec4 uBoxMin[${MAX_INSTANCES}];   // xyz | copy (group)
+  vec4 uBoxMax[${MAX_INSTANCES}];   // xyz | step multiplier
+};
+uniform int uFirst;             // the instances drawn: rows uFirst .. uFirst + uCount - 1
+uniform int uCount;
+uniform sampler2DArray uImpostors; // RGBA16F: R the impostor's radiance, A its opacity
+uniform bool uCapture;          // drawing an impostor: out (C, 0, 0, 1 - Tv), no sky, no impostors
+uniform vec3 uEye;
+uniform vec3 uForward;
+uniform vec3 uRight;
+uniform vec3 uUp;
+uniform float uTanHalf;
+uniform vec2 uViewport;
+uniform float uStep;            // the lattice step at step multiplier 1
+uniform vec3 uInvVoxel;         // 1 / h per axis (the field's world voxel)
+uniform float uJitter;
+uniform vec3 uLightColor;
+uniform vec3 uBackground;
+uniform bool uSky;
+uniform vec3 uSkyUp;
+uniform vec3 uSkyZenith;
+uniform vec3 uSkyHorizon;
+uniform bool uHasGround;
+uniform vec3 uGround;
+uniform float uGroundLevel;
+uniform bool uPointLight;
+uniform vec3 uLight;
+uniform float uPower;
+uniform float uSigmaT;
+uniform float uAlbedo;
+uniform float uAmbient;
+uniform float uAmbientExp;
+uniform int uOctaves;
+uniform float uOctW[${MAX_OCTAVES}];
+uniform float uOctE[${MAX_OCTAVES}];
+uniform float uOctK1[${MAX_OCTAVES}];
+uniform float uOctK2[${MAX_OCTAVES}];
+uniform float uOctK3[${MAX_OCTAVES}];
+uniform float uExposure;
+uniform bool uMsVolume;
+uniform float uBeamExp;
+uniform float uBeamK1;
+uniform float uBeamK2;
+uniform float uBeamK3;
+out vec4 outColor;
+${TONEMAP_GLSL}
+
+float hash(vec2 p) {
+  return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
+}
+
+float pow01(float x, float y) {
+  return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
+}
+
+vec4 row(int i, int c) { return texelFetch(uTable, ivec2(c, i), 0); }
+
+// The span [t0, t1] of the ray o + t d inside the box [lo, hi] (t0 >= 0); empty when t1 < t0.
+vec2 slab(vec3 o, vec3 d, vec3 lo, vec3 hi) {
+  vec3 inv = 1.0 / mix(d, vec3(1e-12), equal(d, vec3(0.0)));
+  vec3 ta = (lo - o) * inv, tb = (hi - o) * inv;
+  vec3 tl = min(ta, tb), th = max(ta, tb);
+  return vec2(max(max(tl.x, tl.y), max(tl.z, 0.0)), min(min(th.x, th.y), th.z));
+}
+
+// World point or direction in instance i's atlas voxels.
+vec3 atlasPoint(int i, vec3 x) {
+  vec4 a = row(i, 2), b = row(i, 3), c = row(i, 4);
+  return vec3(dot(a.xyz, x) + a.w, dot(b.xyz, x) + b.w, dot(c.xyz, x) + c.w);
+}
+vec3 atlasDir(int i, vec3 d) {
+  return vec3(dot(row(i, 2).xyz, d), dot(row(i, 3).xyz, d), dot(row(i, 4).xyz, d));
+}
+
+// The span of the ray o + t d in instance i's world box.
+vec2 worldSpan(int i, vec3 o, vec3 d) {
+  return slab(o, d, uBoxMin[i].xyz, uBoxMax[i].xyz);
+}
+
+// The direction toward the light from x (a point light: up to it, at t = 1), and how far.
+vec3 towardLight(vec3 x) { return uPointLight ? uLight - x : -uLight; }
+float lightReach() { return uPointLight ? 1.0 : 1e30; }
+
+// The light's transmittance through instance i from x: T of i where the ray toward the light
+// enters i's box (T there is the light's transmittance through all of i between it and the
+// light); 1 when the ray misses the box.
+float throughInstance(int i, vec3 x, vec3 L) {
+  vec2 s = worldSpan(i, x, L);
+  if (s.y < s.x || s.x > lightReach()) return 1.0;
+  vec3 e = clamp(atlasPoint(i, x + s.x * L), row(i, 5).xyz, row(i, 6).xyz);
+  return clamp(textureLod(uAtlas, e * uAtlasInv, 0.0).g, 0.0, 1.0);
+}
+
+// The ray's spans, nearest first, packed four floats at a time (SwiftShader indexes a few vec4
+// arrays far faster than many float ones): A = atlas origin | t0, B = atlas direction | t1,
+// L = clamp min | extinction multiplier, U = clamp max | step multiplier, and the occluders.
+vec4 hA[${MAX_HITS}];
+vec4 hB[${MAX_HITS}];
+vec4 hL[${MAX_HITS}];
+vec4 hU[${MAX_HITS}];
+ivec4 hOcc[${MAX_HITS}];
+int nHits = 0;
+// The impostors the ray crosses, nearest first: where, and the texel it reads (uv | layer).
+float pT[${MAX_IMPOSTOR_HITS}];
+vec3 pUv[${MAX_IMPOSTOR_HITS}];
+int nImp = 0;
+
+void addHit(int id, vec3 o, vec3 d, vec2 s) {
+  if (nHits == ${MAX_HITS} && s.x >= hA[${MAX_HITS - 1}].w) return;
+  int j = min(nHits, ${MAX_HITS - 1});
+  for (int q = ${MAX_HITS - 1}; q > 0; q--) {
+    if (q > j) continue;
+    if (hA[q - 1].w <= s.x) break;
+    hA[q] = hA[q - 1]; hB[q] = hB[q - 1]; hL[q] = hL[q - 1]; hU[q] = hU[q - 1]; hOcc[q] = hOcc[q - 1];
+    j = q - 1;
+  }
+  hA[j] = vec4(o, s.x);
+  hB[j] = vec4(d, s.y);
+  hL[j] = vec4(row(id, 5).xyz, row(id, 5).w);
+  hU[j] = vec4(row(id, 6).xyz, uBoxMax[id].w);
+  hOcc[j] = ivec4(row(id, 7));
+  nHits = min(nHits + 1, ${MAX_HITS});
+}
+
+void addImpostor(float t, vec3 uv) {
+  if (nImp == ${MAX_IMPOSTOR_HITS} && t >= pT[${MAX_IMPOSTOR_HITS - 1}]) return;
+  int j = min(nImp, ${MAX_IMPOSTOR_HITS - 1});
+  for (int q = ${MAX_IMPOSTOR_HITS - 1}; q > 0; q--) {
+    if (q > j) continue;
+    if (pT[q - 1] <= t) break;
+    pT[q] = pT[q - 1]; pUv[q] = pUv[q - 1];
+    j = q - 1;
+  }
+  pT[j] = t; pUv[j] = uv;
+  nImp = min(nImp + 1, ${MAX_IMPOSTOR_HITS});
+}
+
+void collect(vec3 dir) {
+  for (int n = 0; n < ${MAX_INSTANCES}; n++) {
+    if (n >= uCount) break;
+    int id = uFirst + n;
+    vec2 s = worldSpan(id, uEye, dir);
+    if (s.y < s.x) continue;
+    float layer = row(id, 6).w;
+    if (!uCapture && layer >= 0.0) {
+      // An impostor: the camera-facing quad through the cloud's centre it was captured on.
+      vec4 c = row(id, 8);
+      vec3 nrm = row(id, 9).xyz;
+      float dn = dot(dir, nrm);
+      if (dn <= 1e-6) continue;
+      float tp = dot(c.xyz - uEye, nrm) / dn;
+      vec3 p = uEye + tp * dir - c.xyz;
+      vec2 uv = vec2(dot(p, row(id, 10).xyz), dot(p, row(id, 11).xyz)) / (2.0 * c.w) + 0.5;
+      if (tp > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) addImpostor(tp, vec3(uv, layer));
+      continue;
+    }
+    addHit(id, atlasPoint(id, uEye), atlasDir(id, dir), s);
+  }
+}
+
+// The light scattered toward the eye per unit extinction at x (wasm/cloudview.h's model, as
+// addSample in shaders.ts): albedo (E P + Ms + A T^q).
+float scatter(vec3 x, float T, vec4 M, vec3 dir, float cosSun) {
+  float E = uPower, c = cosSun;
+  if (uPointLight) {
+    vec3 r = x - uLight;
+    float r2 = dot(r, r), len = sqrt(r2);
+    E = uPower / max(r2, ${MIN_R2});
+    c = len > 0.0 ? -dot(r, dir) / len : 0.0;
+  }
+  float P = 0.0;
+  for (int k = 0; k < ${MAX_OCTAVES}; k++) {
+    if (k >= uOctaves) break;
+    float q = uOctK2[k] - uOctK3[k] * c;
+    P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
+  }
+  float Ms = 0.0;
+  if (uMsVolume) {
+    float beam = pow01(T, uBeamExp) - T;
+    if (beam > 0.0) {
+      float qb = uBeamK2 - uBeamK3 * c;
+      P += beam * (uBeamK1 / (qb * sqrt(qb)));
+    }
+    Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
+  }
+  return uAlbedo * (E * P + Ms + uAmbient * pow01(T, uAmbientExp));
+}
+
+// The light's transmittance to a ground point through every instance: within a copy the T of
+// the first box entered (the copy's clouds were shaded together), across copies the product.
+float groundShadow(vec3 g) {
+  vec3 L = towardLight(g);
+  float T = 1.0, copyT = 1.0, group = -1.0;
+  for (int n = 0; n < ${MAX_INSTANCES}; n++) {
+    if (n >= uCount) break;
+    int id = uFirst + n;
+    float gi = uBoxMin[id].w;
+    if (gi != group) { T *= copyT; copyT = 1.0; group = gi; }
+    copyT = min(copyT, throughInstance(id, g, L));
+  }
+  return T * copyT;
+}
+
+vec3 behind(vec3 dir) {
+  if (!uSky) return uBackground;
+  float up = dot(dir, uSkyUp);
+  float height = dot(uEye, uSkyUp) - uGroundLevel;
+  if (uHasGround && up < 0.0 && height > 0.0) {
+    vec3 hit = uEye + dir * (height / -up);
+    float E = 0.0;
+    if (uPointLight) {
+      vec3 r = uLight - hit;
+      float r2 = dot(r, r);
+      E = uPower * max(0.0, dot(r, uSkyUp)) / (sqrt(r2) * max(r2, ${MIN_R2}));
+    } else {
+      E = uPower * max(0.0, -dot(uLight, uSkyUp));
+    }
+    if (E > 0.0) E *= groundShadow(hit);
+    return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
+  }
+  return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
+}
+
+// One span's sample at t (x: the world point, L: toward the light), added to rho, T and M.
+void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M) {
+  vec3 a = clamp(A.xyz + t * B.xyz, lo.xyz, hi.xyz) * uAtlasInv;
+  vec2 v = textureLod(uAtlas, a, 0.0).rg;
+  float r = clamp(v.x, 0.0, 1.0) * lo.w;
+  if (r <= 0.0) return;
+  float Tr = clamp(v.y, 0.0, 1.0);
+  for (int o = 0; o < ${MAX_OCCLUDERS}; o++) {
+    int b = occ[o];
+    if (b < 0) break;
+    Tr *= throughInstance(b, x, L);
+  }
+  rho += r;
+  T += r * Tr;
+  if (uMsVolume) M += r * textureLod(uAtlasMs, a, 0.0);
+}
+
+int substeps(float tau) {
+  return tau > ${TAU_MAX.toFixed(4)} ? int(min(ceil(tau / ${TAU_MAX.toFixed(4)}), ${MAX_SUBSTEPS.toFixed(1)})) : 1;
+}
+
+void main() {
+  vec2 sc = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
+  vec3 dir = normalize(uForward + sc.x * uRight + sc.y * uUp);
+  collect(dir);
+  float C = 0.0, Tv = 1.0;
+  int pi = 0;
+  if (nHits > 0 && uSigmaT > 0.0) {
+    float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+    // Whether any two spans overlap along this ray; if none do (the common case), the march
+    // follows one span at a time from copies in plain variables (no array indexing per sample).
+    float tEnd = 0.0;
+    bool overlap = false;
+    for (int k = 0; k < ${MAX_HITS}; k++) {
+      if (k >= nHits) break;
+      if (hA[k].w <= tEnd && k > 0) overlap = true;
+      tEnd = max(tEnd, hB[k].w);
+    }
+    int cur = 0;
+    vec4 cA = hA[0], cB = hB[0], cL = hL[0], cU = hU[0];
+    ivec4 cO = hOcc[0];
+    // The single-volume shader's step (rayStep): at most about one voxel along any axis.
+    vec3 q3 = abs(dir) * uInvVoxel;
+    float qm = max(max(q3.x, q3.y), q3.z);
+    float kv = max(1.0, uStep * min(min(uInvVoxel.x, uInvVoxel.y), uInvVoxel.z));
+    float ds = uStep;
+    if (qm > 0.0 && kv < uStep * qm) ds = kv / qm;
+    ds = max(ds, (tEnd - hA[0].w) / ${MAX_RAY_SAMPLES.toFixed(1)});
+    float cosSun = -dot(uLight, dir);
+    // One sample per iteration, as the single-volume shader: the lattice sample tl, or part k of
+    // n of an optically thick step (tc - w, tc], at tc - w + k w / n.
+    float tl = (max(0.0, ceil(hA[0].w / ds - j)) + j) * ds;
+    float tc = 0.0, w = ds, h = ds;
+    int k = 0, n = 1;
+    for (int it = 0; it < ${MAX_STEPS}; it++) {
+      float t = k == 0 ? tl : tc - w + float(k) * h;
+      if (k == 0) {
+        if (t > tEnd || Tv < 0.005) break;
+        for (int q = 0; q < ${MAX_IMPOSTOR_HITS}; q++) {
+          if (pi >= nImp || pT[pi] > t) break;
+          vec4 m = texture(uImpostors, pUv[pi]);
+          C += Tv * m.r;
+          Tv *= 1.0 - clamp(m.a, 0.0, 1.0);
+          pi++;
+        }
+      }
+      // The spans' sample at t: the summed density (times each span's extinction multiplier),
+      // the density-weighted T and multiple-scattering values, the smallest step multiplier.
+      vec3 x = uEye + t * dir;
+      vec3 L = towardLight(x);
+      float rho = 0.0, T = 0.0, stepScale = 1e30, next = 1e30;
+      vec4 M = vec4(0.0);
+      if (!overlap) {
+        // Past the current span: on to the next (spans are sorted by t0 and do not overlap).
+        if (t > cB.w && cur + 1 < nHits) {
+          cur++;
+          cA = hA[cur]; cB = hB[cur]; cL = hL[cur]; cU = hU[cur]; cO = hOcc[cur];
+        }
+        if (t < cA.w) next = cA.w;
+        else if (t <= cB.w) {
+          stepScale = cU.w;
+          sampleSpan(cA, cB, cL, cU, cO, t, x, L, rho, T, M);
+        }
+      } else {
+        for (int e = 0; e < ${MAX_HITS}; e++) {
+          if (e >= nHits) break;
+          if (t < hA[e].w) { next = min(next, hA[e].w); continue; }
+          if (t > hB[e].w) continue;
+          stepScale = min(stepScale, hU[e].w);
+          sampleSpan(hA[e], hB[e], hL[e], hU[e], hOcc[e], t, x, L, rho, T, M);
+        }
+      }
+      if (rho > 0.0) { T /= rho; M /= rho; }
+      if (k == 0) {
+        if (stepScale > 1e29) {
+          // A gap between spans: on to the lattice sample at or after the next span's start.
+          if (next > 1e29) break;
+          tl = max(tl + ds, (ceil(next / ds - j) + j) * ds);
+          continue;
+        }
+        w = ds * stepScale;
+        if (rho > 0.0) {
+          n = substeps(uSigmaT * rho * w);
+          if (n > 1) { k = 1; tc = t; h = w / float(n); continue; }
+        }
+        h = w;
+        tl = t + w;
+      } else {
+        k++;
+        if (k > n) { k = 0; tl = tc + w; }
+      }
+      if (rho > 0.0) {
+        float keep = exp(-uSigmaT * rho * h);
+        C += Tv * (1.0 - keep) * scatter(x, T, M, dir, cosSun);
+        Tv *= keep;
+      }
+    }
+  }
+  // Impostors behind the last sample.
+  for (int q = 0; q < ${MAX_IMPOSTOR_HITS}; q++) {
+    if (pi >= nImp || Tv < 0.005) break;
+    vec4 m = texture(uImpostors, pUv[pi]);
+    C += Tv * m.r;
+    Tv *= 1.0 - clamp(m.a, 0.0, 1.0);
+    pi++;
+  }
+  if (uCapture) outColor = vec4(C, 0.0, 0.0, 1.0 - Tv);
+  else outColor = vec4(toneMap(C * uLightColor + Tv * behind(dir), uExposure), 1.0);
+}`;

@@ -1,0 +1,128 @@
+// The clouds of a shaded field packed into one 3D texture (an atlas): each cloud's tight box,
+// grown by one voxel (as far as trilinear sampling reaches), copied out of the shaded texels
+// with the other clouds' densities masked to zero, so that empty sky takes no texture memory
+// and no march. The texels keep their layout (src/render/volume-texture.ts): RG16F (density, T)
+// per voxel, optionally followed by the RGBA16F multiple-scattering volume (packRG16FWithVolume).
+// Pure arrays, no GL: the worker, the renderer and the tests all use it.
+
+export type Vec3i = [number, number, number];
+/** Inclusive voxel bounds i0, j0, k0, i1, j1, k1. */
+export type Bounds = readonly [number, number, number, number, number, number];
+
+/** One cloud of the atlas. */
+export interface Tile {
+  /** The cloud's label in the field's labels (0: the whole field, nothing masked). */
+  label: number;
+  /** Its voxels' inclusive bounds in the field. */
+  bounds: Bounds;
+  /** The copied block: first voxel in the field and size (bounds grown by 1, clipped). */
+  start: Vec3i;
+  size: Vec3i;
+  /** Where the block sits in the atlas (voxels). */
+  offset: Vec3i;
+}
+
+export interface Atlas {
+  dims: Vec3i;
+  /** Half-float bits in the field's layout: 2 per voxel, or 6 with the multiple-scattering volume. */
+  texels: Uint16Array;
+  tiles: Tile[];
+}
+
+/** Most voxels an atlas may hold (the field itself is below the renderer's limits already; this
+ * bounds a packing that wastes space). */
+export const ATLAS_MAX_VOXELS = 2 ** 28;
+
+/** The copied block of a cloud: its bounds grown by one voxel, clipped to the field. */
+export function tileBlock(bounds: Bounds, dims: readonly [number, number, number]): { start: Vec3i; size: Vec3i } {
+  const start: Vec3i = [0, 0, 0], size: Vec3i = [0, 0, 0];
+  for (let a = 0; a < 3; a++) {
+    start[a] = Math.max(0, bounds[a] - 1);
+    size[a] = Math.min(dims[a] - 1, bounds[a + 3] + 1) - start[a] + 1;
+  }
+  return { start, size };
+}
+
+/**
+ * Shelf packing of boxes into a 3D texture no side of which exceeds maxSide: boxes sorted by
+ * depth (z) then height (y), laid in rows along x, rows stacked along y into layers, layers
+ * along z. Several row widths are tried (from the square root of the boxes' footprint up to
+ * maxSide) and the smallest atlas that fits is kept. Returns each box's offset (in the input's
+ * order) and the atlas's size.
+ */
+export function packBoxes(sizes: readonly Vec3i[], maxSide: number): { dims: Vec3i; offsets: Vec3i[] } {
+  if (!sizes.length) return { dims: [1, 1, 1], offsets: [] };
+  for (const s of sizes) {
+    if (s.some((v) => !(v >= 1) || v > maxSide)) throw new Error(`atlas: a cloud of ${s.join('x')} voxels exceeds the 3D texture limit ${maxSide}`);
+  }
+  const order = sizes.map((_, i) => i).sort((a, b) => sizes[b][2] - sizes[a][2] || sizes[b][1] - sizes[a][1] || sizes[b][0] - sizes[a][0]);
+  const footprint = sizes.reduce((s, v) => s + v[0] * v[1], 0);
+  const widest = Math.max(...sizes.map((s) => s[0]));
+  let best: { dims: Vec3i; offsets: Vec3i[] } | null = null, smallest: Vec3i | null = null;
+  for (let width = Math.max(widest, Math.ceil(Math.sqrt(footprint))); ; width = Math.min(maxSide, Math.ceil(width * 1.25))) {
+    for (const height of [maxSide, Math.max(...sizes.map((s) => s[1]), Math.ceil(footprint / width))]) {
+      const p = shelves(sizes, order, Math.min(width, maxSide), Math.min(height, maxSide));
+      const volume = (d: Vec3i) => d[0] * d[1] * d[2];
+      if (p.dims[2] <= maxSide && (!best || volume(p.dims) < volume(best.dims))) best = p;
+      if (!smallest || p.dims[2] < smallest[2]) smallest = p.dims;
+    }
+    if (width >= maxSide) break;
+  }
+  if (!best) throw new Error(`atlas: the clouds need ${smallest!.join('x')} voxels, over the 3D texture limit ${maxSide}`);
+  return best;
+}
+
+/** One shelf packing with rows at most `width` long and layers at most `height` high. */
+function shelves(sizes: readonly Vec3i[], order: readonly number[], width: number, height: number): { dims: Vec3i; offsets: Vec3i[] } {
+  const offsets: Vec3i[] = new Array(sizes.length);
+  let x = 0, y = 0, z = 0, rowH = 0, layerD = 0, usedX = 0, usedY = 0;
+  for (const i of order) {
+    const [sx, sy, sz] = sizes[i];
+    if (x + sx > width) { x = 0; y += rowH; rowH = 0; }
+    if (y + sy > height) { x = 0; y = 0; rowH = 0; z += layerD; layerD = 0; }
+    layerD = Math.max(layerD, sz);
+    offsets[i] = [x, y, z];
+    x += sx;
+    rowH = Math.max(rowH, sy);
+    usedX = Math.max(usedX, x);
+    usedY = Math.max(usedY, y + sy);
+  }
+  return { dims: [usedX, usedY, z + layerD], offsets };
+}
+
+/**
+ * Copies the clouds out of a field's shaded texels into an atlas. clouds: each cloud's label
+ * and bounds; labels: the field's labels (one per voxel, x fastest), or null when the one cloud
+ * is the whole field (label 0, nothing masked). A voxel of the block that belongs to another
+ * cloud gets density 0; its T (and multiple-scattering values) are kept, as trilinear sampling
+ * at the cloud's edge reads them.
+ */
+export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, number],
+  clouds: readonly { label: number; bounds: Bounds }[], labels: Uint32Array | null, maxSide: number): Atlas {
+  const [nx, ny, nz] = dims, n = nx * ny * nz;
+  const channels = texels.length === 6 * n ? 6 : texels.length === 2 * n ? 2 : 0;
+  if (!channels) throw new Error(`atlas: ${texels.length} texel values for ${nx}x${ny}x${nz} voxels (2 or 6 per voxel expected)`);
+  if (labels && labels.length !== n) throw new Error(`atlas: ${labels.length} labels for ${n} voxels`);
+  const blocks = clouds.map((c) => tileBlock(c.bounds, dims));
+  const { dims: ad, offsets } = packBoxes(blocks.map((b) => b.size), maxSide);
+  const an = ad[0] * ad[1] * ad[2];
+  if (an > ATLAS_MAX_VOXELS) throw new Error(`atlas: ${ad.join('x')} voxels exceed ${ATLAS_MAX_VOXELS}`);
+  const out = new Uint16Array(channels * an);
+  const tiles: Tile[] = clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start, size: blocks[t].size, offset: offsets[t] }));
+  for (const tile of tiles) {
+    const [sx, sy, sz] = tile.size, [ox, oy, oz] = tile.offset, [x0, y0, z0] = tile.start;
+    for (let k = 0; k < sz; k++) {
+      for (let j = 0; j < sy; j++) {
+        let src = x0 + nx * (y0 + j + ny * (z0 + k));
+        let dst = ox + ad[0] * (oy + j + ad[1] * (oz + k));
+        for (let i = 0; i < sx; i++, src++, dst++) {
+          const own = !labels || labels[src] === tile.label;
+          out[2 * dst] = own ? texels[2 * src] : 0;
+          out[2 * dst + 1] = texels[2 * src + 1];
+          if (channels === 6) for (let c = 0; c < 4; c++) out[2 * an + 4 * dst + c] = texels[2 * n + 4 * src + c];
+        }
+      }
+    }
+  }
+  return { dims: ad, texels: out, tiles };
+}
