@@ -16,6 +16,8 @@ import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
 import type { Atlas } from '../scene/atlas.js';
 import { boxBlock, findOccluders, instanceTable, sceneInstances, TABLE_TEXELS, type Instance, type InstanceDraw } from '../scene/instances.js';
 import type { Placement } from '../scene/placement.js';
+import { binTiles, TILE_FLOATS } from '../scene/tiles.js';
+import { GROUND_MAP_RES, groundRect, type GroundRect } from '../scene/ground-map.js';
 import { chooseDraws, impostorBasis, impostorStale, IMPOSTOR_DEFAULTS, type ImpostorOptions, type ImpostorView } from '../scene/lod.js';
 
 export interface SceneDrawParams {
@@ -53,6 +55,12 @@ export class SceneRenderer {
   private atlasTex: VolumeTexture | null = null;
   private table: WebGLTexture | null = null;
   private boxes: WebGLBuffer | null = null;
+  private tiles: WebGLTexture | null = null;
+  /** The ground's shadow map, its rectangle, and the light and instances it was drawn for. */
+  private groundMap: { texture: WebGLTexture; fbo: WebGLFramebuffer } | null = null;
+  private groundMapRect: GroundRect | null = null;
+  private groundMapKey = '';
+  private instancesVersion = 0;
   private atlas: Atlas | null = null;
   private dims: [number, number, number] = [1, 1, 1];
   private spacing: Spacing | undefined;
@@ -96,6 +104,7 @@ export class SceneRenderer {
   setPlacements(placements: readonly Placement[]): void {
     if (!this.atlas) return;
     this.instances = sceneInstances(this.atlas, this.dims, this.spacing, placements);
+    this.instancesVersion++;
     this.occludersKey = '';
     this.resetImpostors();
   }
@@ -156,6 +165,9 @@ export class SceneRenderer {
     const layers = draws.filter((d) => d.impostor).length;
     const captured = toCapture.length;
     this.uploadTable(instanceTable(this.instances, this.atlas, this.dims, this.spacing, occluders, draws), draws);
+    const groundMap = params.sky?.groundAlbedo ? this.updateGroundMap(params, m, common) : false;
+    const grid = binTiles(this.instances, camera, width, height);
+    this.uploadTiles(grid.data);
     const p = this.program;
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.viewport(0, 0, width, height);
@@ -171,7 +183,11 @@ export class SceneRenderer {
     gl.uniform1i(p.uniform('uCapture'), 0);
     gl.uniform1i(p.uniform('uFirst'), 0);
     gl.uniform1i(p.uniform('uCount'), this.instances.length);
+    gl.uniform1i(p.uniform('uUseTiles'), 1);
+    gl.uniform1i(p.uniform('uTileColumns'), grid.columns);
+    this.setGroundMapUniforms(p, groundMap);
     this.fullScreen();
+    gl.uniform1i(p.uniform('uUseTiles'), 0);
     this.stats = { instances: this.instances.length, impostors: layers, captured, atlas: [...this.atlas.dims],
       textureBytes: this.atlasTex.bytes + this.impostorLayers * IMPOSTOR_RES * IMPOSTOR_RES * 8 };
   }
@@ -222,6 +238,9 @@ export class SceneRenderer {
     gl.activeTexture(gl.TEXTURE3);
     gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.impostorTex);
     gl.uniform1i(p.uniform('uImpostors'), 3);
+    // Every sampler its own unit, bound or not: two sampler types on one unit fail the draw.
+    gl.uniform1i(p.uniform('uTiles'), 4);
+    gl.uniform1i(p.uniform('uGroundMap'), 5);
     gl.activeTexture(gl.TEXTURE0);
     const a = this.atlas!.dims;
     gl.uniform3f(p.uniform('uAtlasInv'), 1 / a[0], 1 / a[1], 1 / a[2]);
@@ -235,6 +254,76 @@ export class SceneRenderer {
     setMediumUniforms(gl, p, m, exposure, ms !== null);
     // The ground: the bottom of the field's box along the up axis.
     setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
+  }
+
+  /** Draws the ground's shadow map when the light or the instances changed; false: none (no
+   * light reaches the ground, or the context cannot render to half floats). */
+  private updateGroundMap(params: SceneDrawParams, m: ReturnType<typeof fullMedium>, common: (p: Program) => void): boolean {
+    if (!this.canImpostors || !params.sky) return false;
+    const axis = upAxisIndex(params.sky.up);
+    const level = -boxHalf(this.dims, this.spacing)[axis];
+    const key = JSON.stringify([m.light, this.instancesVersion, axis, level]);
+    if (key === this.groundMapKey) return this.groundMapRect !== null;
+    this.groundMapKey = key;
+    this.groundMapRect = groundRect(this.instances, m.light, axis, level);
+    if (!this.groundMapRect) return false;
+    const gl = this.gl, p = this.program;
+    if (!this.groundMap) {
+      const texture = gl.createTexture()!, fbo = gl.createFramebuffer()!;
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.texStorage2D(gl.TEXTURE_2D, 1, gl.R16F, GROUND_MAP_RES, GROUND_MAP_RES);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+      gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, texture, 0);
+      this.groundMap = { texture, fbo };
+    }
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.groundMap.fbo);
+    gl.viewport(0, 0, GROUND_MAP_RES, GROUND_MAP_RES);
+    gl.useProgram(p.program);
+    common(p);
+    // Not reading the map while drawing it.
+    gl.activeTexture(gl.TEXTURE5);
+    gl.bindTexture(gl.TEXTURE_2D, null);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.uniform1i(p.uniform('uGroundPass'), 1);
+    gl.uniform1i(p.uniform('uHasGroundMap'), 0);
+    gl.uniform2f(p.uniform('uViewport'), GROUND_MAP_RES, GROUND_MAP_RES);
+    gl.uniform3fv(p.uniform('uGroundOrigin'), this.groundMapRect.origin);
+    gl.uniform3fv(p.uniform('uGroundU'), this.groundMapRect.u);
+    gl.uniform3fv(p.uniform('uGroundV'), this.groundMapRect.v);
+    gl.uniform1i(p.uniform('uFirst'), 0);
+    gl.uniform1i(p.uniform('uCount'), this.instances.length);
+    this.fullScreen();
+    gl.uniform1i(p.uniform('uGroundPass'), 0);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    return true;
+  }
+
+  private setGroundMapUniforms(p: Program, on: boolean): void {
+    const gl = this.gl;
+    gl.uniform1i(p.uniform('uHasGroundMap'), on ? 1 : 0);
+    if (!on || !this.groundMap || !this.groundMapRect) return;
+    gl.activeTexture(gl.TEXTURE5);
+    gl.bindTexture(gl.TEXTURE_2D, this.groundMap.texture);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.uniform3fv(p.uniform('uGroundOrigin'), this.groundMapRect.origin);
+    gl.uniform3fv(p.uniform('uGroundU'), this.groundMapRect.u);
+    gl.uniform3fv(p.uniform('uGroundV'), this.groundMapRect.v);
+  }
+
+  private uploadTiles(data: Float32Array): void {
+    const gl = this.gl;
+    this.tiles ??= gl.createTexture();
+    gl.activeTexture(gl.TEXTURE4);
+    gl.bindTexture(gl.TEXTURE_2D, this.tiles);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, TILE_FLOATS / 4, data.length / TILE_FLOATS, 0, gl.RGBA, gl.FLOAT, data);
+    gl.activeTexture(gl.TEXTURE0);
   }
 
   private uploadTable(data: Float32Array, draws: readonly InstanceDraw[]): void {
@@ -300,6 +389,12 @@ export class SceneRenderer {
     }
     if (this.table) gl.deleteTexture(this.table);
     if (this.boxes) gl.deleteBuffer(this.boxes);
+    if (this.tiles) gl.deleteTexture(this.tiles);
+    if (this.groundMap) {
+      gl.deleteTexture(this.groundMap.texture);
+      gl.deleteFramebuffer(this.groundMap.fbo);
+    }
+    this.groundMap = null;
     if (this.impostorTex) gl.deleteTexture(this.impostorTex);
     if (this.fbo) gl.deleteFramebuffer(this.fbo);
     gl.deleteProgram(this.program.program);

@@ -17,6 +17,7 @@ import { TONEMAP_GLSL } from './tonemap.js';
 import { MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES } from './shaders.js';
 import { MEDIUM_MIN_R2 } from '../core/scene.js';
 import { MAX_INSTANCES, MAX_OCCLUDERS } from '../scene/instances.js';
+import { TILE_MAX, TILE_PX } from '../scene/tiles.js';
 
 /** Most instance spans one ray keeps (the nearest). */
 export const MAX_HITS = 8;
@@ -46,6 +47,19 @@ uniform int uFirst;             // the instances drawn: rows uFirst .. uFirst + 
 uniform int uCount;
 uniform sampler2DArray uImpostors; // RGBA16F: R the impostor's radiance, A its opacity
 uniform bool uCapture;          // drawing an impostor: out (C, 0, 0, 1 - Tv), no sky, no impostors
+// Screen tiles (src/scene/tiles.ts): the instances each TILE_PX block of pixels may see, as a
+// count then indices, TILE_FLOATS floats per row of uTiles; off: every instance (uFirst, uCount).
+uniform bool uUseTiles;
+uniform sampler2D uTiles;
+uniform int uTileColumns;
+// The ground's shadow as a map over the ground (drawn by the uGroundPass pass): texel (u, v)
+// of the rectangle uGroundOrigin + u uGroundU + v uGroundV holds the light's transmittance.
+uniform bool uGroundPass;
+uniform bool uHasGroundMap;
+uniform sampler2D uGroundMap;
+uniform vec3 uGroundOrigin;
+uniform vec3 uGroundU;          // the rectangle's sides (world units)
+uniform vec3 uGroundV;
 uniform vec3 uEye;
 uniform vec3 uForward;
 uniform vec3 uRight;
@@ -176,26 +190,41 @@ void addImpostor(float t, vec3 uv) {
   nImp = min(nImp + 1, ${MAX_IMPOSTOR_HITS});
 }
 
+void collectOne(int id, vec3 dir) {
+  vec2 s = worldSpan(id, uEye, dir);
+  if (s.y < s.x) return;
+  float layer = row(id, 6).w;
+  if (!uCapture && layer >= 0.0) {
+    // An impostor: the camera-facing quad through the cloud's centre it was captured on.
+    vec4 c = row(id, 8);
+    vec3 nrm = row(id, 9).xyz;
+    float dn = dot(dir, nrm);
+    if (dn <= 1e-6) return;
+    float tp = dot(c.xyz - uEye, nrm) / dn;
+    vec3 p = uEye + tp * dir - c.xyz;
+    vec2 uv = vec2(dot(p, row(id, 10).xyz), dot(p, row(id, 11).xyz)) / (2.0 * c.w) + 0.5;
+    if (tp > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) addImpostor(tp, vec3(uv, layer));
+    return;
+  }
+  addHit(id, atlasPoint(id, uEye), atlasDir(id, dir), s);
+}
+
 void collect(vec3 dir) {
+  if (uUseTiles) {
+    int tile = int(gl_FragCoord.y) / ${TILE_PX} * uTileColumns + int(gl_FragCoord.x) / ${TILE_PX};
+    vec4 head = texelFetch(uTiles, ivec2(0, tile), 0);
+    int count = int(head.x);
+    vec4 ids = head;
+    for (int k = 1; k <= ${TILE_MAX}; k++) {
+      if (k > count) break;
+      if (k % 4 == 0) ids = texelFetch(uTiles, ivec2(k / 4, tile), 0);
+      collectOne(int(ids[k % 4]), dir);
+    }
+    return;
+  }
   for (int n = 0; n < ${MAX_INSTANCES}; n++) {
     if (n >= uCount) break;
-    int id = uFirst + n;
-    vec2 s = worldSpan(id, uEye, dir);
-    if (s.y < s.x) continue;
-    float layer = row(id, 6).w;
-    if (!uCapture && layer >= 0.0) {
-      // An impostor: the camera-facing quad through the cloud's centre it was captured on.
-      vec4 c = row(id, 8);
-      vec3 nrm = row(id, 9).xyz;
-      float dn = dot(dir, nrm);
-      if (dn <= 1e-6) continue;
-      float tp = dot(c.xyz - uEye, nrm) / dn;
-      vec3 p = uEye + tp * dir - c.xyz;
-      vec2 uv = vec2(dot(p, row(id, 10).xyz), dot(p, row(id, 11).xyz)) / (2.0 * c.w) + 0.5;
-      if (tp > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) addImpostor(tp, vec3(uv, layer));
-      continue;
-    }
-    addHit(id, atlasPoint(id, uEye), atlasDir(id, dir), s);
+    collectOne(uFirst + n, dir);
   }
 }
 
@@ -256,7 +285,16 @@ vec3 behind(vec3 dir) {
     } else {
       E = uPower * max(0.0, -dot(uLight, uSkyUp));
     }
-    if (E > 0.0) E *= groundShadow(hit);
+    if (E > 0.0) {
+      if (uHasGroundMap) {
+        // The map's rectangle holds every shadow; outside it the ground is lit.
+        vec3 r = hit - uGroundOrigin;
+        vec2 uv = vec2(dot(r, uGroundU) / dot(uGroundU, uGroundU), dot(r, uGroundV) / dot(uGroundV, uGroundV));
+        if (all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) E *= texture(uGroundMap, uv).r;
+      } else {
+        E *= groundShadow(hit);
+      }
+    }
     return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
   }
   return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
@@ -284,6 +322,11 @@ int substeps(float tau) {
 }
 
 void main() {
+  if (uGroundPass) {
+    vec3 g = uGroundOrigin + (gl_FragCoord.x / uViewport.x) * uGroundU + (gl_FragCoord.y / uViewport.y) * uGroundV;
+    outColor = vec4(groundShadow(g), 0.0, 0.0, 1.0);
+    return;
+  }
   vec2 sc = (2.0 * gl_FragCoord.xy / uViewport - 1.0) * vec2(uTanHalf, uTanHalf * uViewport.y / uViewport.x);
   vec3 dir = normalize(uForward + sc.x * uRight + sc.y * uUp);
   collect(dir);
