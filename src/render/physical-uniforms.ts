@@ -5,6 +5,7 @@ import type { Program } from './gl-util.js';
 import { MAX_OCTAVES } from './shaders.js';
 import { fullMedium, msBeam, octaveTable, type Medium } from '../core/scene.js';
 import type { Vec3 } from './camera.js';
+import { MAX_FLASHES, type Flash } from '../scene/flashes.js';
 
 export interface SkyParams {
   up: Vec3;
@@ -57,6 +58,17 @@ export function setSkyUniforms(gl: WebGL2RenderingContext, p: Program, sky: SkyP
   gl.uniform1i(p.uniform('uHasGround'), sky.groundAlbedo ? 1 : 0);
   gl.uniform3fv(p.uniform('uGround'), (sky.groundAlbedo ?? [0, 0, 0]).map((a) => a / Math.PI));
   gl.uniform1f(p.uniform('uGroundLevel'), groundLevel);
+}
+
+/** The flashes' uniforms (point lights besides the main one); count 0 when their T is not there. */
+export function setFlashUniforms(gl: WebGL2RenderingContext, p: Program, flashes: readonly Flash[] | undefined, haveT: boolean): void {
+  const list = haveT ? (flashes ?? []).slice(0, MAX_FLASHES) : [];
+  gl.uniform1i(p.uniform('uFlashes'), list.length);
+  if (!list.length) return;
+  const pos = new Float32Array(3 * MAX_FLASHES), power = new Float32Array(MAX_FLASHES);
+  list.forEach((f, i) => { pos.set(f.xyz, 3 * i); power[i] = f.intensity; });
+  gl.uniform3fv(p.uniform('uFlashPos'), pos);
+  gl.uniform1fv(p.uniform('uFlashPower'), power);
 }
 
 /** The up axis of a sky's up vector (0, 1 or 2). */

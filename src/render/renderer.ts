@@ -6,7 +6,9 @@
 // textures (setGpuVolume: density and T in two R32F textures, src/render/gpu-sweep.ts).
 import { createProgram, type Program } from './gl-util.js';
 import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
-import { setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { uploadRGBA16F } from './volume-texture.js';
+import type { Flash } from '../scene/flashes.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
 import { fullMedium, type Medium } from '../core/scene.js';
@@ -33,6 +35,8 @@ export interface DrawParams {
   /** Physical path: a sky and a ground instead of the flat background (the page's view; the
    * CPU reference has none, so the reference tests leave it out). */
   sky?: SkyParams;
+  /** Physical path: point lights besides medium.light, lit through the T given to setVolume. */
+  flashes?: readonly Flash[];
 }
 
 export type { SkyParams };
@@ -65,6 +69,9 @@ export class VolumeRenderer {
   /** Set by setGpuVolume (owned by the caller's GpuSweep); it replaces volume. */
   private gpu: GpuVolume | null = null;
   private box: { min: Vec3; max: Vec3 } | null = null;
+  /** The flashes' T (RGBA16F), from setVolume's flashT. */
+  private flashT: { texture: WebGLTexture; dims: [number, number, number] } | null = null;
+  private haveFlashT = false;
   private spacing: Spacing | undefined;
 
   constructor(private gl: WebGL2RenderingContext) {
@@ -83,8 +90,10 @@ export class VolumeRenderer {
   /** Uploads interleaved RG8 (density, light; packRG8) or, as a Uint16Array, RG16F bits
    * (density, transmittance; packRG16F), or those followed by the multiple-scattering volume
    * (packRG16FWithVolume, for medium.ms 'volume'); the box to skip to is found here once. */
-  setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array, spacing?: Spacing): void {
+  setVolume(dims: [number, number, number], texels: Uint8Array | Uint16Array, spacing?: Spacing, flashT?: Uint16Array): void {
     this.gpu = null;
+    this.haveFlashT = !!flashT;
+    if (flashT) this.flashT = uploadRGBA16F(this.gl, this.flashT, dims, flashT);
     this.volume = uploadVolume(this.gl, this.volume, dims, texels);
     this.spacing = spacing;
     this.box = nonEmptyBox(dims, texels.subarray(0, 2 * dims[0] * dims[1] * dims[2]), spacing);
@@ -151,6 +160,11 @@ export class VolumeRenderer {
         gl.uniform1i(p.uniform('uMs'), 1);
       }
       setMediumUniforms(gl, p, params.medium, params.exposure ?? EXPOSURE_DEFAULT, !!ms);
+      const flashes = this.haveFlashT && !this.gpu ? params.flashes : undefined;
+      setFlashUniforms(gl, p, flashes, !!flashes);
+      gl.activeTexture(gl.TEXTURE3);
+      gl.bindTexture(gl.TEXTURE_3D, flashes ? this.flashT!.texture : null);
+      gl.uniform1i(p.uniform('uFlashT'), 3);
       gl.uniform1i(p.uniform('uSplitT'), this.gpu ? 1 : 0);
       gl.activeTexture(gl.TEXTURE2);
       gl.bindTexture(gl.TEXTURE_3D, this.gpu ? this.gpu.transmittance : null);
@@ -204,6 +218,8 @@ export class VolumeRenderer {
     const gl = this.gl;
     if (this.volume) gl.deleteTexture(this.volume.texture);
     if (this.volume?.ms) gl.deleteTexture(this.volume.ms);
+    if (this.flashT) gl.deleteTexture(this.flashT.texture);
+    this.flashT = null;
     gl.deleteProgram(this.program.program);
     if (this.physical) gl.deleteProgram(this.physical.program);
     this.physical = null;

@@ -9,7 +9,9 @@ import { VERTEX_SHADER } from './shaders.js';
 import { SCENE_FRAGMENT_SHADER } from './scene-shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
-import { setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { uploadRGBA16F } from './volume-texture.js';
+import type { Flash } from '../scene/flashes.js';
 import { fullMedium, type Light, type Medium, type Spacing } from '../core/scene.js';
 import { voxelSizes, boxHalf } from '../core/voxel-size.js';
 import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
@@ -32,6 +34,8 @@ export interface SceneDrawParams {
   sky?: SkyParams;
   /** Far clouds as impostors (default on where the context can render half floats). */
   impostors?: boolean;
+  /** Point lights besides medium.light, lit through the atlas's flashT. */
+  flashes?: readonly Flash[];
 }
 
 /** The uniform buffer binding point of the instances' boxes. */
@@ -53,6 +57,7 @@ export class SceneRenderer {
   private program: Program;
   private vao: WebGLVertexArrayObject | null;
   private atlasTex: VolumeTexture | null = null;
+  private flashTex: { texture: WebGLTexture; dims: [number, number, number] } | null = null;
   private table: WebGLTexture | null = null;
   private boxes: WebGLBuffer | null = null;
   private tiles: WebGLTexture | null = null;
@@ -97,6 +102,7 @@ export class SceneRenderer {
     this.dims = dims;
     this.spacing = spacing;
     this.atlasTex = uploadVolume(this.gl, this.atlasTex, atlas.dims, atlas.texels);
+    if (atlas.flashT) this.flashTex = uploadRGBA16F(this.gl, this.flashTex, atlas.dims, atlas.flashT);
     this.setPlacements(placements);
   }
 
@@ -252,6 +258,12 @@ export class SceneRenderer {
     gl.uniform3fv(p.uniform('uLightColor'), params.lightColor.map((c) => c * params.lightIntensity));
     gl.uniform3fv(p.uniform('uBackground'), params.background);
     setMediumUniforms(gl, p, m, exposure, ms !== null);
+    const flashes = this.atlas!.flashT && this.flashTex ? params.flashes : undefined;
+    setFlashUniforms(gl, p, flashes, !!flashes);
+    gl.activeTexture(gl.TEXTURE6);
+    gl.bindTexture(gl.TEXTURE_3D, flashes ? this.flashTex!.texture : null);
+    gl.uniform1i(p.uniform('uAtlasFlash'), 6);
+    gl.activeTexture(gl.TEXTURE0);
     // The ground: the bottom of the field's box along the up axis.
     setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
   }
@@ -390,6 +402,8 @@ export class SceneRenderer {
     if (this.table) gl.deleteTexture(this.table);
     if (this.boxes) gl.deleteBuffer(this.boxes);
     if (this.tiles) gl.deleteTexture(this.tiles);
+    if (this.flashTex) gl.deleteTexture(this.flashTex.texture);
+    this.flashTex = null;
     if (this.groundMap) {
       gl.deleteTexture(this.groundMap.texture);
       gl.deleteFramebuffer(this.groundMap.fbo);

@@ -14,7 +14,7 @@
 // T of the occluder at the point where the ray toward the light enters its box is the light's
 // transmittance through it); the ground is shadowed the same way.
 import { TONEMAP_GLSL } from './tonemap.js';
-import { MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES } from './shaders.js';
+import { MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES, SCATTER_GLSL } from './shaders.js';
 import { MEDIUM_MIN_R2 } from '../core/scene.js';
 import { MAX_INSTANCES, MAX_OCCLUDERS } from '../scene/instances.js';
 import { TILE_MAX, TILE_PX } from '../scene/tiles.js';
@@ -97,16 +97,15 @@ uniform float uBeamExp;
 uniform float uBeamK1;
 uniform float uBeamK2;
 uniform float uBeamK3;
+uniform sampler3D uAtlasFlash;  // the flashes' T in the atlas's layout (RGBA: flash 0, 1, 2)
 out vec4 outColor;
 ${TONEMAP_GLSL}
+${SCATTER_GLSL}
 
 float hash(vec2 p) {
   return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715))));
 }
 
-float pow01(float x, float y) {
-  return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
-}
 
 vec4 row(int i, int c) { return texelFetch(uTable, ivec2(c, i), 0); }
 
@@ -228,34 +227,6 @@ void collect(vec3 dir) {
   }
 }
 
-// The light scattered toward the eye per unit extinction at x (wasm/cloudview.h's model, as
-// addSample in shaders.ts): albedo (E P + Ms + A T^q).
-float scatter(vec3 x, float T, vec4 M, vec3 dir, float cosSun) {
-  float E = uPower, c = cosSun;
-  if (uPointLight) {
-    vec3 r = x - uLight;
-    float r2 = dot(r, r), len = sqrt(r2);
-    E = uPower / max(r2, ${MIN_R2});
-    c = len > 0.0 ? -dot(r, dir) / len : 0.0;
-  }
-  float P = 0.0;
-  for (int k = 0; k < ${MAX_OCTAVES}; k++) {
-    if (k >= uOctaves) break;
-    float q = uOctK2[k] - uOctK3[k] * c;
-    P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
-  }
-  float Ms = 0.0;
-  if (uMsVolume) {
-    float beam = pow01(T, uBeamExp) - T;
-    if (beam > 0.0) {
-      float qb = uBeamK2 - uBeamK3 * c;
-      P += beam * (uBeamK1 / (qb * sqrt(qb)));
-    }
-    Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
-  }
-  return uAlbedo * (E * P + Ms + uAmbient * pow01(T, uAmbientExp));
-}
-
 // The light's transmittance to a ground point through every instance: within a copy the T of
 // the first box entered (the copy's clouds were shaded together), across copies the product.
 float groundShadow(vec3 g) {
@@ -301,7 +272,7 @@ vec3 behind(vec3 dir) {
 }
 
 // One span's sample at t (x: the world point, L: toward the light), added to rho, T and M.
-void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M) {
+void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M, inout vec4 TF) {
   vec3 a = clamp(A.xyz + t * B.xyz, lo.xyz, hi.xyz) * uAtlasInv;
   vec2 v = textureLod(uAtlas, a, 0.0).rg;
   float r = clamp(v.x, 0.0, 1.0) * lo.w;
@@ -315,6 +286,7 @@ void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, ve
   rho += r;
   T += r * Tr;
   if (uMsVolume) M += r * textureLod(uAtlasMs, a, 0.0);
+  if (uFlashes > 0) TF += r * textureLod(uAtlasFlash, a, 0.0);
 }
 
 int substeps(float tau) {
@@ -376,7 +348,7 @@ void main() {
       vec3 x = uEye + t * dir;
       vec3 L = towardLight(x);
       float rho = 0.0, T = 0.0, stepScale = 1e30, next = 1e30;
-      vec4 M = vec4(0.0);
+      vec4 M = vec4(0.0), TF = vec4(0.0);
       if (!overlap) {
         // Past the current span: on to the next (spans are sorted by t0 and do not overlap).
         if (t > cB.w && cur + 1 < nHits) {
@@ -386,7 +358,7 @@ void main() {
         if (t < cA.w) next = cA.w;
         else if (t <= cB.w) {
           stepScale = cU.w;
-          sampleSpan(cA, cB, cL, cU, cO, t, x, L, rho, T, M);
+          sampleSpan(cA, cB, cL, cU, cO, t, x, L, rho, T, M, TF);
         }
       } else {
         for (int e = 0; e < ${MAX_HITS}; e++) {
@@ -394,10 +366,10 @@ void main() {
           if (t < hA[e].w) { next = min(next, hA[e].w); continue; }
           if (t > hB[e].w) continue;
           stepScale = min(stepScale, hU[e].w);
-          sampleSpan(hA[e], hB[e], hL[e], hU[e], hOcc[e], t, x, L, rho, T, M);
+          sampleSpan(hA[e], hB[e], hL[e], hU[e], hOcc[e], t, x, L, rho, T, M, TF);
         }
       }
-      if (rho > 0.0) { T /= rho; M /= rho; }
+      if (rho > 0.0) { T /= rho; M /= rho; TF /= rho; }
       if (k == 0) {
         if (stepScale > 1e29) {
           // A gap between spans: on to the lattice sample at or after the next span's start.
@@ -418,7 +390,7 @@ void main() {
       }
       if (rho > 0.0) {
         float keep = exp(-uSigmaT * rho * h);
-        C += Tv * (1.0 - keep) * scatter(x, T, M, dir, cosSun);
+        C += Tv * (1.0 - keep) * scatter(x, T, M, TF, dir, cosSun);
         Tv *= keep;
       }
     }

@@ -5,6 +5,7 @@
 
 import { TONEMAP_GLSL } from './tonemap.js';
 import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, RENDER_MAX_SLICES } from '../core/scene.js';
+import { MAX_FLASHES } from '../scene/flashes.js';
 
 export const VERTEX_SHADER = `#version 300 es
 // A full-screen triangle; the fragment shader builds each pixel's ray itself.
@@ -156,6 +157,60 @@ ${SAMPLE_LOOP_HEAD}      if (A >= 0.995) break;
 
 // --- physically based radiance ---------------------------------------------------------------
 export const MAX_OCTAVES = MEDIUM_MAX_OCTAVES;
+
+/** What both physical shaders (this one and scene-shaders.ts) scatter toward the eye per unit
+ * extinction at x (wasm/cloudview.h's model): albedo (E P(T) + Ms + A T^q) for the main light,
+ * P the octave sum (with ms 'volume': the first octave, the reduced beam and the volume's
+ * M0 + M1 . w instead), plus each flash's I_k / r_k^2 P(T_k) (its T from TF). Needs the medium's
+ * uniforms declared before it. */
+export const SCATTER_GLSL = `uniform int uFlashes;            // point lights besides the main one (0..${MAX_FLASHES})
+uniform vec3 uFlashPos[${MAX_FLASHES}];
+uniform float uFlashPower[${MAX_FLASHES}];
+
+// x^y for x in [0, 1], y >= 0, with x^0 = 1 also for x = 0 (GLSL's pow leaves that undefined).
+float pow01(float x, float y) {
+  return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
+}
+
+// The octave sum P = sum_i b^i T^(c^i) p_HG(cos, g a^i).
+float octaveSum(float T, float c) {
+  float P = 0.0;
+  for (int k = 0; k < ${MAX_OCTAVES}; k++) {
+    if (k >= uOctaves) break;
+    float q = uOctK2[k] - uOctK3[k] * c;
+    P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
+  }
+  return P;
+}
+
+float scatter(vec3 x, float T, vec4 M, vec4 TF, vec3 dir, float cosSun) {
+  float E = uPower, c = cosSun;
+  if (uPointLight) {
+    vec3 r = x - uLight;
+    float r2 = dot(r, r), len = sqrt(r2);
+    E = uPower / max(r2, ${MEDIUM_MIN_R2.toExponential()});
+    c = len > 0.0 ? -dot(r, dir) / len : 0.0;
+  }
+  float P = octaveSum(T, c);
+  float Ms = 0.0;
+  if (uMsVolume) {
+    float beam = pow01(T, uBeamExp) - T;
+    if (beam > 0.0) {
+      float qb = uBeamK2 - uBeamK3 * c;
+      P += beam * (uBeamK1 / (qb * sqrt(qb)));
+    }
+    Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
+  }
+  float S = E * P + Ms + uAmbient * pow01(T, uAmbientExp);
+  for (int f = 0; f < ${MAX_FLASHES}; f++) {
+    if (f >= uFlashes) break;
+    vec3 r = x - uFlashPos[f];
+    float r2 = dot(r, r), len = sqrt(r2);
+    float cf = len > 0.0 ? -dot(r, dir) / len : 0.0;
+    S += uFlashPower[f] / max(r2, ${MEDIUM_MIN_R2.toExponential()}) * octaveSum(TF[f], cf);
+  }
+  return uAlbedo * S;
+}`;
 const MIN_R2_GLSL = MEDIUM_MIN_R2.toExponential(); // "1e-4", a GLSL float literal
 // The CPU reference is cv_render_physical (wasm/render.c; model in wasm/cloudview.h): the same
 // rays, sample positions, sub-box and trilinear (density, T) samples as above, then per sample
@@ -215,6 +270,7 @@ uniform float uBeamExp;         // ms 'volume': T* = T^(1 - albedo max(g, 0)), t
 uniform float uBeamK1;          // and HG(g_b) of its forward-scattered part T* - T
 uniform float uBeamK2;
 uniform float uBeamK3;
+uniform sampler3D uFlashT;      // the flashes' T (RGBA: flash 0, 1, 2), when uFlashes > 0
 out vec4 outColor;
 ${TONEMAP_GLSL}
 
@@ -224,10 +280,7 @@ float hash(vec2 p) {
 
 ${RAY_STEP}
 
-// x^y for x in [0, 1], y >= 0, with x^0 = 1 also for x = 0 (GLSL's pow leaves that undefined).
-float pow01(float x, float y) {
-  return y == 0.0 ? 1.0 : (x > 0.0 ? pow(x, y) : 0.0);
-}
+${SCATTER_GLSL}
 
 // (density, T) at world point x: trilinear, from the volume texture or the GPU sweep's two.
 vec2 fetch(vec3 x, vec3 toTex) {
@@ -280,33 +333,10 @@ vec3 behind(vec3 dir) {
 // One sample of density rho = v.x > 0 and light transmittance T = v.y at x, standing for a
 // step h of the ray: C += Tv alpha S, Tv *= 1 - alpha.
 void addSample(vec3 x, vec2 v, float h, vec3 dir, float cosSun, vec3 toTex, inout float C, inout float Tv) {
-  float rho = v.x;
-  float keep = exp(-uSigmaT * rho * h);
-  float T = v.y;
-  float E = uPower, c = cosSun;
-  if (uPointLight) {
-    vec3 r = x - uLight;
-    float r2 = dot(r, r), len = sqrt(r2);
-    E = uPower / max(r2, ${MIN_R2_GLSL});
-    c = len > 0.0 ? -dot(r, dir) / len : 0.0;
-  }
-  float P = 0.0;
-  for (int k = 0; k < ${MAX_OCTAVES}; k++) {
-    if (k >= uOctaves) break;
-    float q = uOctK2[k] - uOctK3[k] * c;
-    P += uOctW[k] * pow01(T, uOctE[k]) * (uOctK1[k] / (q * sqrt(q)));
-  }
-  float Ms = 0.0;
-  if (uMsVolume) {
-    float beam = pow01(T, uBeamExp) - T;
-    if (beam > 0.0) {
-      float qb = uBeamK2 - uBeamK3 * c;
-      P += beam * (uBeamK1 / (qb * sqrt(qb)));
-    }
-    vec4 M = textureLod(uMs, x * toTex + 0.5, uLod);
-    Ms = uPower * max(0.0, M.r - dot(M.gba, dir));
-  }
-  C += Tv * (1.0 - keep) * uAlbedo * (E * P + Ms + uAmbient * pow01(T, uAmbientExp));
+  float keep = exp(-uSigmaT * v.x * h);
+  vec4 M = uMsVolume ? textureLod(uMs, x * toTex + 0.5, uLod) : vec4(0.0);
+  vec4 TF = uFlashes > 0 ? textureLod(uFlashT, x * toTex + 0.5, 0.0) : vec4(1.0);
+  C += Tv * (1.0 - keep) * scatter(x, v.y, M, TF, dir, cosSun);
   Tv *= keep;
 }
 

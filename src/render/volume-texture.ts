@@ -62,6 +62,41 @@ export function packRG16FWithVolume(density: Float32Array, transmittance: Float3
   return out;
 }
 
+/** Packs up to four transmittances (flashes, src/scene/flashes.ts) into RGBA16F bits, four per
+ * voxel; channels without a flash hold 1. */
+export function packFlashT(ts: readonly Float32Array[], n: number): Uint16Array {
+  if (ts.length > 4) throw new Error(`packFlashT: ${ts.length} transmittances, at most 4`);
+  const out = new Uint16Array(4 * n).fill(halfBits(1));
+  ts.forEach((t, c) => {
+    if (t.length !== n) throw new Error(`packFlashT: ${t.length} values for ${n} voxels`);
+    for (let i = 0; i < n; i++) { const v = t[i]; out[4 * i + c] = halfBits(v > 0 ? (v < 1 ? v : 1) : 0); }
+  });
+  return out;
+}
+
+/** An RGBA16F 3D texture of half-float bits (four per voxel; the flashes' T), one level. */
+export function uploadRGBA16F(gl: WebGL2RenderingContext, previous: { texture: WebGLTexture; dims: [number, number, number] } | null,
+  dims: [number, number, number], bits: Uint16Array): { texture: WebGLTexture; dims: [number, number, number] } {
+  const [nx, ny, nz] = dims;
+  if (bits.length !== 4 * nx * ny * nz) throw new Error(`uploadRGBA16F: ${bits.length} values for ${nx}x${ny}x${nz} voxels (4 per voxel)`);
+  let tex = previous;
+  if (!tex || tex.dims.some((d, a) => d !== dims[a])) {
+    if (tex) gl.deleteTexture(tex.texture);
+    const texture = gl.createTexture();
+    if (!texture) throw new Error('createTexture failed (context lost?)');
+    gl.bindTexture(gl.TEXTURE_3D, texture);
+    gl.texStorage3D(gl.TEXTURE_3D, 1, gl.RGBA16F, nx, ny, nz);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) gl.texParameteri(gl.TEXTURE_3D, p, gl.CLAMP_TO_EDGE);
+    tex = { texture, dims: [nx, ny, nz] };
+  }
+  gl.bindTexture(gl.TEXTURE_3D, tex.texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, nx, ny, nz, gl.RGBA, gl.HALF_FLOAT, bits);
+  return tex;
+}
+
 /** Uploads RG8 (Uint8Array) or RG16F bits (Uint16Array), two values per voxel, or six half
  * floats per voxel (packRG16FWithVolume: RG16F, then the RGBA16F multiple-scattering volume). */
 export function uploadVolume(gl: WebGL2RenderingContext, previous: VolumeTexture | null,

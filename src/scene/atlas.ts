@@ -27,6 +27,8 @@ export interface Atlas {
   /** Half-float bits in the field's layout: 2 per voxel, or 6 with the multiple-scattering volume. */
   texels: Uint16Array;
   tiles: Tile[];
+  /** The flashes' T (src/scene/flashes.ts) in the atlas's layout, four half floats per voxel. */
+  flashT?: Uint16Array;
 }
 
 /** Most voxels an atlas may hold (the field itself is below the renderer's limits already; this
@@ -98,16 +100,18 @@ function shelves(sizes: readonly Vec3i[], order: readonly number[], width: numbe
  * at the cloud's edge reads them.
  */
 export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, number],
-  clouds: readonly { label: number; bounds: Bounds }[], labels: Uint32Array | null, maxSide: number): Atlas {
+  clouds: readonly { label: number; bounds: Bounds }[], labels: Uint32Array | null, maxSide: number, flashT?: Uint16Array): Atlas {
   const [nx, ny, nz] = dims, n = nx * ny * nz;
   const channels = texels.length === 6 * n ? 6 : texels.length === 2 * n ? 2 : 0;
   if (!channels) throw new Error(`atlas: ${texels.length} texel values for ${nx}x${ny}x${nz} voxels (2 or 6 per voxel expected)`);
   if (labels && labels.length !== n) throw new Error(`atlas: ${labels.length} labels for ${n} voxels`);
+  if (flashT && flashT.length !== 4 * n) throw new Error(`atlas: ${flashT.length} flash values for ${n} voxels (4 per voxel)`);
   const blocks = clouds.map((c) => tileBlock(c.bounds, dims));
   const { dims: ad, offsets } = packBoxes(blocks.map((b) => b.size), maxSide);
   const an = ad[0] * ad[1] * ad[2];
   if (an > ATLAS_MAX_VOXELS) throw new Error(`atlas: ${ad.join('x')} voxels exceed ${ATLAS_MAX_VOXELS}`);
   const out = new Uint16Array(channels * an);
+  const flashOut = flashT ? new Uint16Array(4 * an) : undefined;
   const tiles: Tile[] = clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start, size: blocks[t].size, offset: offsets[t] }));
   for (const tile of tiles) {
     const [sx, sy, sz] = tile.size, [ox, oy, oz] = tile.offset, [x0, y0, z0] = tile.start;
@@ -120,9 +124,10 @@ export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, 
           out[2 * dst] = own ? texels[2 * src] : 0;
           out[2 * dst + 1] = texels[2 * src + 1];
           if (channels === 6) for (let c = 0; c < 4; c++) out[2 * an + 4 * dst + c] = texels[2 * n + 4 * src + c];
+          if (flashOut) for (let c = 0; c < 4; c++) flashOut[4 * dst + c] = flashT![4 * src + c];
         }
       }
     }
   }
-  return { dims: ad, texels: out, tiles };
+  return { dims: ad, texels: out, tiles, ...(flashOut ? { flashT: flashOut } : {}) };
 }

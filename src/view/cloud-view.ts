@@ -91,7 +91,7 @@ export class CloudView extends EventTarget {
   private generation = 0;
   private shadedGeneration = -1;
   private lastUpload: { dims: [number, number, number]; spacing: [number, number, number]; texels: Uint8Array | Uint16Array;
-    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean; clouds?: ShadedClouds } | null = null;
+    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean; clouds?: ShadedClouds; flashT?: Uint16Array } | null = null;
   /** The scene of clouds (scene-layer.ts): draws the upload instead of the renderer while active. */
   private scene: SceneLayer;
   /** The upload the single-volume renderer holds. */
@@ -434,7 +434,8 @@ export class CloudView extends EventTarget {
       const reply = await this.worker.request({ type: 'shade', ...shadeParams(this.state, info, time, job.half, this.aheadCount()),
         ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
           : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}),
-        ...(SceneLayer.wantsClouds(this.state) && !this.gpuShading.wanted(this.state.model) ? { clouds: true } : {}) });
+        ...(SceneLayer.wantsClouds(this.state) && !this.gpuShading.wanted(this.state.model) ? { clouds: true } : {}),
+        ...(this.state.flashes.length && this.state.model !== 'thesis' ? { flashes: this.state.flashes } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;
@@ -451,7 +452,7 @@ export class CloudView extends EventTarget {
       }
       this.stats.shadeGpu = gpuMs !== null;
       this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light, gpu: gpuMs !== null,
-        ...(reply.clouds ? { clouds: reply.clouds } : {}) };
+        ...(reply.clouds ? { clouds: reply.clouds } : {}), ...(reply.flashT ? { flashT: reply.flashT } : {}) };
       // Following the file's sun: the state shows the light of the step on screen (no re-shade).
       if (this.state.lightAuto && JSON.stringify(this.state.light) !== JSON.stringify(reply.light)) {
         this.state.light = reply.light;
@@ -513,7 +514,7 @@ export class CloudView extends EventTarget {
       this.scene.active = false;
     }
     if (!scene && this.singleHolds !== up) {
-      this.renderer.setVolume(up.dims, up.texels, up.spacing);
+      this.renderer.setVolume(up.dims, up.texels, up.spacing, up.flashT);
       this.singleHolds = up;
     }
   }
@@ -570,11 +571,11 @@ export class CloudView extends EventTarget {
     const sky = physical && st.sky ? skyFor({ ...st, ground: this.groundShown }) : undefined;
     if (still) this.renderer.drawImage(still.rgba!, still.width, still.height, w, h);
     else if (this.scene.active && medium) this.scene.draw(cam, { slices: choice.slices, jitter: st.jitter, lightColor: st.color, lightIntensity: st.intensity,
-      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors }, w, h);
+      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors, flashes: st.flashes }, w, h);
     else this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
       lightColor: st.color, lightIntensity: st.intensity,
       background: physical ? this.backgroundRadiance : this.background,
-      medium, exposure: physical ? this.followingExposure() : st.exposure, sky }, w, h);
+      medium, exposure: physical ? this.followingExposure() : st.exposure, sky, flashes: st.flashes }, w, h);
     // drawNow: one pixel read back waits for the GPU, so its time is the frame's, not the call's.
     // A page frame never waits (a readback per frame stalls a GPU's pipeline): the frame timer
     // reads a GPU timer query frames later, or takes the time since the last frame.

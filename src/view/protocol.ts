@@ -5,6 +5,7 @@ import type { TransferFunction } from './transfer.js';
 import type { Model } from './state.js';
 import type { OpticsInfo, OpticsOptions } from '../optics/optics.js';
 import type { SunChoice } from '../sky/sun-light.js';
+import type { Flash } from '../scene/flashes.js';
 
 /** A file of a dropped folder, with its path inside the folder ("cloud.zarr/QCLOUD/.zarray"). */
 export interface FolderFile { path: string; file: File }
@@ -52,7 +53,9 @@ export type ToWorker =
        * and a sun at full resolution, reply with the sanitised densities instead of T. */
       gpu?: boolean;
       /** Physical models: also label the field's separate clouds (the scene, src/scene). */
-      clouds?: boolean }
+      clouds?: boolean;
+      /** Physical models: point lights besides the main one, each shaded into its own T. */
+      flashes?: Flash[] }
   /** One batch of the progressive path-traced still: one sample per pixel of some rows (as
    * many as take about PATHTRACE_BATCH_MS), added to the worker's running sums. A new `key`
    * (any change of field, light, medium, camera or size) starts the sums afresh. The field,
@@ -136,6 +139,8 @@ export type FromWorker =
       cached: boolean;
       /** With `clouds`: the field's separate clouds. */
       clouds?: ShadedClouds;
+      /** With `flashes`: their transmittances, four half floats per voxel (flash 0, 1, 2, then 1). */
+      flashT?: Uint16Array;
       /** Reading the step (0 when it was already in memory), ms. */
       readMs: number;
       /** The step's values (min, max, histogram, ...). */

@@ -18,6 +18,7 @@ export interface SceneUpload {
   model: ViewState['model'];
   gpu: boolean;
   clouds?: ShadedClouds;
+  flashT?: Uint16Array;
 }
 
 export class SceneLayer {
@@ -58,7 +59,7 @@ export class SceneLayer {
       const clouds = useSplit ? upload.clouds!.list : [];
       const whole = useSplit ? null : voxelBounds(texels.subarray(0, 2 * n), upload.dims, 2, 'nonzero');
       const atlas = buildAtlas(texels, upload.dims, useSplit ? clouds : whole ? [{ label: 0, bounds: whole }] : [],
-        useSplit ? upload.clouds!.labels : null, this.renderer.maxTextureSide);
+        useSplit ? upload.clouds!.labels : null, this.renderer.maxTextureSide, upload.flashT);
       this.renderer.setScene(atlas, upload.dims, upload.spacing, s.place);
       this.built = { upload, split: useSplit };
       this.placeKey = JSON.stringify(s.place);
@@ -69,9 +70,11 @@ export class SceneLayer {
     return true;
   }
 
-  /** The ground is drawn by default under a sky of several clouds. */
+  /** The ground is drawn by default under a sky of several clouds in a z-up (atmospheric) grid;
+   * not under one cloud, nor under a y-up production cloud whose stray wisps split off (the
+   * Disney cloud's box bottom is the cloud's base, not the ground). */
   groundShown(s: ViewState): boolean {
-    return s.ground ?? (this.active && this.cloudCount >= 2);
+    return s.ground ?? (this.active && this.cloudCount >= 2 && s.up === 'z');
   }
 
   draw(camera: Camera, params: SceneDrawParams, width: number, height: number): void {

@@ -9,7 +9,7 @@ import { opticsOptions, scattering, type ViewState } from './state.js';
 export function shadeKey(s: ViewState, optics: LoadedInfo['optics'] | undefined): string {
   return JSON.stringify([s.lightAuto ? FILE_SUN : s.light, s.model, s.model === 'thesis' ? 0 : s.sigmaT, opticsOptions(s), s.extinction,
     s.model === 'thesis' || s.model === 'thesis-physical' ? s.order : '', formatTransfer(s.tf), s.up, s.zscale,
-    s.ms === 'volume' && s.model !== 'thesis' ? scattering(s, optics) : null, s.clouds !== 'whole' && s.model !== 'thesis']);
+    s.ms === 'volume' && s.model !== 'thesis' ? scattering(s, optics) : null, s.clouds !== 'whole' && s.model !== 'thesis', s.model === 'thesis' ? [] : s.flashes]);
 }
 
 /** What a shade request (and the path tracer, which traces the same field) says about the field. */

@@ -6,6 +6,7 @@ import { MEDIUM_DEFAULTS, ORDERS, RENDER_DEFAULTS, type Light, type Order } from
 import { DEFAULT_TF, formatTransfer, parseTransfer, type TransferFunction } from './transfer.js';
 import type { Vec3 } from '../render/camera.js';
 import { formatPlacements, parsePlacements, type Placement } from '../scene/placement.js';
+import { formatFlashes, parseFlashes, type Flash } from '../scene/flashes.js';
 
 export type UpAxis = 'z' | 'y';
 export type CloudsMode = 'auto' | 'whole' | 'split';
@@ -70,6 +71,8 @@ export interface ViewState {
   place: Placement[];
   /** The scene: far clouds drawn from impostors (src/scene/lod.ts). */
   impostors: boolean;
+  /** Physical models: point lights besides the main light, up to three (src/scene/flashes.ts). */
+  flashes: Flash[];
   /** Physical models: a progressive path-traced still (Core.renderPathtrace in the worker, at
    * half the canvas resolution) instead of the real-time image; restarts on any change. */
   pathtrace: boolean;
@@ -122,6 +125,7 @@ export const DEFAULT_STATE: ViewState = {
   clouds: 'auto',
   place: [],
   impostors: true,
+  flashes: [],
   pathtrace: false,
   tf: DEFAULT_TF,
   variable: null,
@@ -296,6 +300,7 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
           if (value !== '0' && value !== '1') throw new Error('impostors: expected 0 or 1');
           state.impostors = value === '1';
           break;
+        case 'flash': state.flashes = parseFlashes(value); break;
         case 'pt':
           if (value !== '0' && value !== '1') throw new Error('pt: expected 0 or 1');
           state.pathtrace = value === '1';
@@ -350,11 +355,12 @@ export function formatFragment(s: ViewState): string {
   if (s.clouds !== 'auto') parts.push(['clouds', s.clouds]);
   if (s.place.length) parts.push(['place', formatPlacements(s.place)]);
   if (!s.impostors) parts.push(['impostors', '0']);
+  if (s.flashes.length) parts.push(['flash', formatFlashes(s.flashes)]);
   if (s.pathtrace) parts.push(['pt', '1']);
   // Keep ',', ';' and ':' readable: they are legal in a fragment.
   const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');
   // "+" joins summed variables and copies: kept literal (parseFragment reads it back as a space, then "+").
-  return parts.map(([k, v]) => `${k}=${k === 'var' || k === 'place' ? enc(v).replace(/%2B/g, '+') : enc(v)}`).join('&');
+  return parts.map(([k, v]) => `${k}=${k === 'var' || k === 'place' || k === 'flash' ? enc(v).replace(/%2B/g, '+') : enc(v)}`).join('&');
 }
 
 /** True when a selection survives a link (validateVariable accepts it unchanged). */

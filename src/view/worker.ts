@@ -9,7 +9,7 @@ import { Core } from '../core/cloudview.js';
 import type { Dataset } from '../formats/dataset.js';
 import { timesOf } from '../formats/dataset.js';
 import { applyTransfer, formatTransfer } from './transfer.js';
-import { packRG8, packRG16F, packRG16FWithVolume } from '../render/volume-texture.js';
+import { packFlashT, packRG8, packRG16F, packRG16FWithVolume } from '../render/volume-texture.js';
 import { downsample2 } from '../formats/downsample.js';
 import { shadeModel } from '../core/models.js';
 import { displaySpacing } from '../core/voxel-size.js';
@@ -55,7 +55,7 @@ function lightFor(m: Pick<ShadeMsg, 'light' | 'up'>, time: number): Light {
 }
 
 interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number; density?: Float32Array;
-  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light; clouds?: ShadedClouds }
+  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light; clouds?: ShadedClouds; flashT?: Uint16Array }
 const steps = new StepCache<Shaded>();
 
 const post = (m: FromWorker, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
@@ -104,7 +104,7 @@ function need(): Dataset {
 /** Everything but (selection, time) that a shaded step depends on. */
 function contextOf(m: ShadeMsg): string {
   return JSON.stringify([generation, formatTransfer(m.tf), m.light, m.model, m.model === 'thesis' ? 0 : m.sigmaT, m.optics, m.extinction,
-    m.model === 'thesis' || m.model === 'thesis-physical' ? m.order : '', m.up, m.zscale, m.multiscatter ?? null]);
+    m.model === 'thesis' || m.model === 'thesis-physical' ? m.order : '', m.up, m.zscale, m.multiscatter ?? null, m.flashes ?? []]);
 }
 
 /** A field read with some optics (the optics decide its values: densities or extinction). */
@@ -179,7 +179,18 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
     : msv ? packRG16FWithVolume(copy, r.transmittance, msv.multiscatter) : packRG16F(copy, r.transmittance);
   // The scene's clouds: connected components of the non-empty voxels (wasm/clouds.c).
   const clouds = m.clouds && m.model !== 'thesis' ? cloudsOf(c.exports as unknown as CloudExports, copy, dims) : undefined;
-  return { dims, spacing, texels, ms: r.ms + (msv?.ms ?? 0), replaced, model: m.model, step: field.info, sigmaT, light, ...(clouds ? { clouds } : {}) };
+  // Flashes: each point light's own T, by the same model (four half floats per voxel).
+  let flashT: Uint16Array | undefined, flashMs = 0;
+  if (m.flashes?.length && m.model !== 'thesis') {
+    const ts = m.flashes.map((f) => {
+      const fr = shadeModel(c, m.model, copy, dims, { kind: 'point', xyz: f.xyz }, { order: m.order, sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
+      flashMs += fr.ms;
+      return fr.transmittance;
+    });
+    flashT = packFlashT(ts, copy.length);
+  }
+  return { dims, spacing, texels, ms: r.ms + (msv?.ms ?? 0) + flashMs, replaced, model: m.model, step: field.info, sigmaT, light,
+    ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}) };
 }
 
 function cloudsOf(x: CloudExports, density: Float32Array, dims: [number, number, number]): ShadedClouds {
@@ -193,11 +204,13 @@ function reply(m: ShadeMsg, s: Shaded, half: boolean, cached: boolean, readMs: n
   const density = s.density && keepCopy ? s.density.slice() : s.density;
   // Clouds shaded ahead without being asked for are not sent (the page did not ask for them).
   const clouds = m.clouds && s.clouds ? (keepCopy ? { labels: s.clouds.labels.slice(), list: s.clouds.list } : s.clouds) : undefined;
+  const flashT = s.flashT && keepCopy ? s.flashT.slice() : s.flashT;
   const transfer: Transferable[] = [texels.buffer];
   if (density) transfer.push(density.buffer);
   if (clouds) transfer.push(clouds.labels.buffer);
+  if (flashT) transfer.push(flashT.buffer);
   post({ type: 'shaded', id: m.id, dims: s.dims, spacing: s.spacing, texels, ms: s.ms, half, replaced: s.replaced, model: s.model, sigmaT: s.sigmaT, light: s.light,
-    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}), ...(clouds ? { clouds } : {}) }, transfer);
+    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}), ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}) }, transfer);
 }
 
 async function shade(m: ShadeMsg): Promise<void> {
@@ -215,7 +228,7 @@ async function shade(m: ShadeMsg): Promise<void> {
     const { field, readMs } = await fieldFor(m.selection, m.time, m.optics);
     const s = await shadeField(field, m, m.half);
     // Densities for the GPU are not a shaded step: not cached.
-    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0), keepSet(m));
+    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0) + (s.flashT?.byteLength ?? 0), keepSet(m));
     reply(m, s, m.half, false, readMs, stored);
   }
   planAhead(m);
@@ -261,7 +274,7 @@ async function pumpOne(): Promise<void> {
     const f = await readField(need(), p.m.selection, t, p.m.optics);
     const s = await shadeField({ ...f, key: fieldKey(p.m.selection, t, p.m.optics), densities: null }, p.m, false);
     // Stored only if the plan still holds (no newer request changed the light or the data).
-    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0), keepSet(p.m))) plan = null;
+    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0) + (s.flashT?.byteLength ?? 0), keepSet(p.m))) plan = null;
   } catch {
     // A step that cannot be read is reported when it is shown, not ahead of time.
     if (plan === p) plan = null;
