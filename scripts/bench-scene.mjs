@@ -3,9 +3,10 @@
 // bundled Disney cloud, 1, 10 and 100 copies on a grid) with and without impostors; the
 // impostor's image error against the full march of the same view, and how it grows as the
 // camera turns away from where the impostor was captured (what IMPOSTOR_DEFAULTS.maxDeg is
-// chosen from). Writes bench/results/scene.json and scene.md.
-//   node scripts/bench-scene.mjs [--size WxH] [--out DIR] [--repeats N]
-import { mkdirSync, writeFileSync } from 'node:fs';
+// chosen from); then a real LES field (the RICO cumulus field in ../shared, when it is there, or
+// --les FILE) drawn whole and split into its clouds. Writes bench/results/scene.json and scene.md.
+//   node scripts/bench-scene.mjs [--size WxH] [--out DIR] [--repeats N] [--les FILE]
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch, waitReady, haveChromium } from '../tests/browser/harness.mjs';
 
@@ -36,10 +37,11 @@ async function frames(n, impostors, single = false) {
     const side = Math.ceil(Math.sqrt(n)), spacing = 2.5;
     const place = Array.from({ length: n }, (_, c) => ({ translate: [((c % side) - (side - 1) / 2) * spacing, 0, (Math.floor(c / side) - (side - 1) / 2) * spacing], scale: 1 }));
     const reach = Math.max(1.5, (side * spacing) / 2);
-    v.setState({ place: single ? [] : place, clouds: 'whole', impostors, camera: [reach * 1.2, reach * 1.3, reach * 2.2], target: [0, 0, 0], fov: 50 });
+    v.setState({ place: single ? [] : place, clouds: 'whole', impostors, ground: true, camera: [reach * 1.2, reach * 1.3, reach * 2.2], target: [0, 0, 0], fov: 50 });
     // A re-shade (if any) has landed once the view is ready again.
     while (!v.ready) await new Promise((r) => setTimeout(r, 50));
-    for (let i = 0; i < 2; i++) v.drawNow(); // captures impostors, compiles
+    // Until every impostor is captured (at most 8 a frame), so that the frames timed draw them.
+    for (let i = 0; i < 40; i++) { v.drawNow(); if (i > 0 && !(v.stats.scene?.captured > 0)) break; }
     const ms = [];
     for (let i = 0; i < repeats; i++) ms.push(v.drawNow());
     return { ms, scene: v.stats.scene };
@@ -103,6 +105,34 @@ for (const deg of [0, 1, 2, 4, 8, 16]) {
   errors.push({ deg, ...e });
   console.error(`bench-scene: impostor turned ${deg} deg: RMSE ${e.rmse.toFixed(2)} /255 over ${e.pixels} px (max ${e.max}, ${e.impostors} impostors)`);
 }
+/** A real field of separate clouds (an LES dump), whole and split, impostors on and off. */
+const lesFile = arg('--les', join('..', 'shared', 'data', 'real', 'les_at3d', 'rico122x106x39.txt'));
+const les = [];
+if (existsSync(lesFile)) {
+  const r = await page.evaluate(async ([name, bytes, repeats]) => {
+    const v = globalThis.cloudview.view;
+    v.setState({ place: [], ground: null, impostors: true });
+    await v.load(new File([new Uint8Array(bytes)], name));
+    const settle = async (st) => {
+      v.setState(st);
+      await new Promise((r) => setTimeout(r, 50));
+      while (!v.ready) await new Promise((r) => setTimeout(r, 50));
+      for (let i = 0; i < 40; i++) { v.drawNow(); if (i > 0 && !(v.stats.scene?.captured > 0)) break; }
+    };
+    const out = [];
+    for (const [label, st] of [['whole (one volume)', { clouds: 'whole' }], ['split, impostors off', { clouds: 'auto', impostors: false }], ['split, impostors on', { clouds: 'auto', impostors: true }]]) {
+      await settle(st);
+      const ms = [];
+      for (let i = 0; i < repeats; i++) ms.push(v.drawNow());
+      out.push({ label, ms, scene: v.stats.scene, ground: v.groundShown });
+    }
+    return out;
+  }, [lesFile.split('/').pop(), Array.from(readFileSync(lesFile)), repeats]);
+  for (const x of r) {
+    les.push({ label: x.label, frameMs: median(x.ms), samples: x.ms, instances: x.scene?.instances ?? 0, impostorsDrawn: x.scene?.impostors ?? 0, ground: x.ground });
+    console.error(`bench-scene: ${lesFile}: ${x.label}: ${median(x.ms).toFixed(1)} ms`);
+  }
+}
 if (page.errors.length) throw new Error(`bench-scene: page errors: ${page.errors.join('; ')}`);
 await page.context().close();
 await h.close();
@@ -115,8 +145,11 @@ const md = [`Scene of copies of the Disney cloud (sample:wdas, ms volume, sky an
   '', 'Impostor error: one cloud 40 world units away (20 degree field of view), its impostor captured, the camera then turned about the cloud by the angle; '
   + 'against the full march of the same view: RMSE and largest difference of 8-bit sRGB over the pixels where either image is not background.', '',
   '| turned (deg) | RMSE (/255) | max | pixels |', '|---:|---:|---:|---:|',
-  ...errors.map((e) => `| ${e.deg} | ${e.rmse.toFixed(2)} | ${e.max} | ${e.pixels} |`)].join('\n');
+  ...errors.map((e) => `| ${e.deg} | ${e.rmse.toFixed(2)} | ${e.max} | ${e.pixels} |`),
+  ...(les.length ? ['', `A real LES field: ${lesFile.split('/').pop()} at the page's defaults (its first view, the ground with the clouds' shadows when split), same size and renderer.`, '',
+    '| drawn | instances | drawn as impostors | frame ms | vs whole |', '|---|---:|---:|---:|---:|',
+    ...les.map((r) => `| ${r.label} | ${r.instances} | ${r.impostorsDrawn} | ${r.frameMs.toFixed(1)} | ${(r.frameMs / les[0].frameMs).toFixed(2)} |`)] : [])].join('\n');
 console.log(md);
 mkdirSync(outDir, { recursive: true });
-writeFileSync(join(outDir, 'scene.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', size: [W, H], rows, impostorError: errors }, null, 1) + '\n');
+writeFileSync(join(outDir, 'scene.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', size: [W, H], rows, impostorError: errors, les }, null, 1) + '\n');
 writeFileSync(join(outDir, 'scene.md'), md + '\n');

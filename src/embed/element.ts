@@ -10,7 +10,7 @@ export { CloudView };
 
 const ATTRS = ['src', 'light', 'sun', 'camera', 'target', 'color', 'intensity', 'up', 'fov', 'model', 'order', 'slices', 'tf',
   'controls', 'jitter', 'sigma-t', 'albedo', 'g', 'ms', 'ambient', 'exposure', 'var', 'time', 'zscale',
-  'optics', 'extinction', 'reff', 'droplets', 'air-density', 'sky', 'ground', 'pathtrace', 'clouds', 'place', 'impostors', 'flash'] as const;
+  'optics', 'extinction', 'reff', 'droplets', 'air-density', 'sky', 'ground', 'pathtrace', 'clouds', 'place', 'impostors', 'flash', 'haze'] as const;
 
 /** Reads the element's attributes through the same validation as a URL fragment. */
 function stateFromAttributes(el: HTMLElement): { state: ViewState; notices: string[] } {
@@ -131,6 +131,7 @@ export class CloudViewElement extends ElementBase {
     else if (name === 'place') patch.place = state.place;
     else if (name === 'impostors') patch.impostors = state.impostors;
     else if (name === 'flash') patch.flashes = state.flashes;
+    else if (name === 'haze') patch.haze = state.haze;
     this.view.setState(patch);
   }
 }

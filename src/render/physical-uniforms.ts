@@ -48,9 +48,19 @@ export function setMediumUniforms(gl: WebGL2RenderingContext, p: Program, medium
   gl.uniform1f(p.uniform('uBeamK3'), b.k3);
 }
 
+/** The light shafts' haze: a layer from the ground up to `top` (world units, the clouds' base)
+ * of vertical optical depth `depth` (0: none), marched out to `reach` from the eye. */
+export interface HazeLayer { depth: number; top: number; reach: number }
+
 /** The sky and ground uniforms; groundLevel: the ground's height along sky.up (world units). */
-export function setSkyUniforms(gl: WebGL2RenderingContext, p: Program, sky: SkyParams | undefined, groundLevel: number): void {
+export function setSkyUniforms(gl: WebGL2RenderingContext, p: Program, sky: SkyParams | undefined, groundLevel: number,
+  haze?: HazeLayer): void {
   gl.uniform1i(p.uniform('uSky'), sky ? 1 : 0);
+  gl.uniform1f(p.uniform('uHaze'), sky && haze && haze.top > 0 ? haze.depth / haze.top : 0);
+  if (haze) {
+    gl.uniform1f(p.uniform('uHazeTop'), haze.top);
+    gl.uniform1f(p.uniform('uHazeReach'), haze.reach);
+  }
   if (!sky) return;
   gl.uniform3fv(p.uniform('uSkyUp'), sky.up);
   gl.uniform3fv(p.uniform('uSkyZenith'), sky.zenith);
@@ -69,6 +79,13 @@ export function setFlashUniforms(gl: WebGL2RenderingContext, p: Program, flashes
   list.forEach((f, i) => { pos.set(f.xyz, 3 * i); power[i] = f.intensity; });
   gl.uniform3fv(p.uniform('uFlashPos'), pos);
   gl.uniform1fv(p.uniform('uFlashPower'), power);
+}
+
+/** The haze layer under clouds whose base is `base` (along axis `up`) in a field of half
+ * extents `half` (world units, centred on the origin; its bottom is the ground): up to the
+ * base, marched out to twice the field's diagonal. */
+export function hazeLayer(depth: number, half: Vec3, up: 0 | 1 | 2, base: number): HazeLayer {
+  return { depth, top: Math.max(0, base + half[up]), reach: 4 * Math.hypot(half[0], half[1], half[2]) };
 }
 
 /** The up axis of a sky's up vector (0, 1 or 2). */

@@ -6,7 +6,7 @@
 // textures (setGpuVolume: density and T in two R32F textures, src/render/gpu-sweep.ts).
 import { createProgram, type Program } from './gl-util.js';
 import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
-import { setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { hazeLayer, setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
 import { uploadRGBA16F } from './volume-texture.js';
 import type { Flash } from '../scene/flashes.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
@@ -37,6 +37,9 @@ export interface DrawParams {
   sky?: SkyParams;
   /** Physical path: point lights besides medium.light, lit through the T given to setVolume. */
   flashes?: readonly Flash[];
+  /** Physical path with the sky: light shafts in a haze from the ground to the cloud's base (the
+   * non-empty box's bottom), of this vertical optical depth (0 or absent: none). */
+  haze?: number;
 }
 
 export type { SkyParams };
@@ -171,7 +174,9 @@ export class VolumeRenderer {
       gl.uniform1i(p.uniform('uLightT'), 2);
       gl.activeTexture(gl.TEXTURE0);
       // The ground is the bottom of the grid's box along the up axis.
-      setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
+      const axis = params.sky ? upAxisIndex(params.sky.up) : 2;
+      // The haze fills the air under the cloud: from the ground to the non-empty box's bottom.
+      setSkyUniforms(gl, p, params.sky, -half[axis], hazeLayer(params.haze ?? 0, half, axis, this.box.min[axis]));
     }
     gl.disable(gl.BLEND);
     gl.disable(gl.DEPTH_TEST);

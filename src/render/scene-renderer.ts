@@ -9,7 +9,7 @@ import { VERTEX_SHADER } from './shaders.js';
 import { SCENE_FRAGMENT_SHADER } from './scene-shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
 import { basis, type Camera, type Vec3 } from './camera.js';
-import { setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
+import { hazeLayer, setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
 import { uploadRGBA16F } from './volume-texture.js';
 import type { Flash } from '../scene/flashes.js';
 import { fullMedium, type Light, type Medium, type Spacing } from '../core/scene.js';
@@ -36,6 +36,8 @@ export interface SceneDrawParams {
   impostors?: boolean;
   /** Point lights besides medium.light, lit through the atlas's flashT. */
   flashes?: readonly Flash[];
+  /** With the sky: light shafts in a haze from the ground to the lowest cloud's base (vertical optical depth). */
+  haze?: number;
 }
 
 /** The uniform buffer binding point of the instances' boxes. */
@@ -72,6 +74,7 @@ export class SceneRenderer {
   private instances: Instance[] = [];
   private occluders: number[][] = [];
   private occludersKey = '';
+  private impostorKey = '';
   /** Impostor images: one layer per instance that has one, and what each was captured from. */
   private impostorTex: WebGLTexture | null = null;
   private impostorLayers = 0;
@@ -124,9 +127,18 @@ export class SceneRenderer {
     if (key !== this.occludersKey) {
       this.occluders = findOccluders(this.instances, light);
       this.occludersKey = key;
-      this.resetImpostors(); // the light moved: every impostor is stale
     }
     return this.occluders;
+  }
+
+  /** Impostors hold the radiance of the medium and lights they were captured with (not the
+   * light's colour or the exposure, applied after): any change of those makes them stale. */
+  private checkImpostors(m: ReturnType<typeof fullMedium>, flashes: readonly Flash[] | undefined): void {
+    const key = JSON.stringify([m, flashes ?? [], this.instancesVersion]);
+    if (key !== this.impostorKey) {
+      this.impostorKey = key;
+      this.resetImpostors();
+    }
   }
 
   draw(camera: Camera, params: SceneDrawParams, width: number, height: number): void {
@@ -142,6 +154,7 @@ export class SceneRenderer {
       return;
     }
     const occluders = this.occludersFor(m.light);
+    this.checkImpostors(m, params.flashes);
     const useImpostors = (params.impostors ?? true) && this.canImpostors;
     const wanted = chooseDraws(this.instances, camera, width, useImpostors ? this.options : null);
     const draws: InstanceDraw[] = wanted.map((w) => ({ stepScale: w.stepScale, impostor: null }));
@@ -265,7 +278,12 @@ export class SceneRenderer {
     gl.uniform1i(p.uniform('uAtlasFlash'), 6);
     gl.activeTexture(gl.TEXTURE0);
     // The ground: the bottom of the field's box along the up axis.
-    setSkyUniforms(gl, p, params.sky, params.sky ? -half[upAxisIndex(params.sky.up)] : 0);
+    const axis = params.sky ? upAxisIndex(params.sky.up) : 2;
+    // The haze fills the air under the clouds: from the ground to the base of the lowest cloud
+    // of some size (a quarter of the largest's radius: a wisp near the ground does not count).
+    const big = Math.max(...this.instances.map((inst) => inst.radius));
+    const base = Math.min(...this.instances.filter((inst) => inst.radius >= big / 4).map((inst) => inst.min[axis]));
+    setSkyUniforms(gl, p, params.sky, -half[axis], hazeLayer(params.haze ?? 0, half, axis, base));
   }
 
   /** Draws the ground's shadow map when the light or the instances changed; false: none (no

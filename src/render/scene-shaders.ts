@@ -14,7 +14,7 @@
 // T of the occluder at the point where the ray toward the light enters its box is the light's
 // transmittance through it); the ground is shadowed the same way.
 import { TONEMAP_GLSL } from './tonemap.js';
-import { MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES, SCATTER_GLSL } from './shaders.js';
+import { HAZE_GLSL, MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES, SCATTER_GLSL } from './shaders.js';
 import { MEDIUM_MIN_R2 } from '../core/scene.js';
 import { MAX_INSTANCES, MAX_OCCLUDERS } from '../scene/instances.js';
 import { TILE_MAX, TILE_PX } from '../scene/tiles.js';
@@ -242,6 +242,40 @@ float groundShadow(vec3 g) {
   return T * copyT;
 }
 
+// The ground map's T at a ground point (1 outside its rectangle, where no shadow falls).
+float groundMapT(vec3 g) {
+  vec3 r = g - uGroundOrigin;
+  vec2 uv = vec2(dot(r, uGroundU) / dot(uGroundU, uGroundU), dot(r, uGroundV) / dot(uGroundV, uGroundV));
+  return all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0))) ? texture(uGroundMap, uv).r : 1.0;
+}
+
+// The light's transmittance at a point x of the haze, which lies under every cloud (the layer
+// ends at their base): the same clouds shadow x as shadow the ground point under x along the
+// light, so the ground map gives it in one fetch (every cloud tested per haze sample would
+// cost a haze march ~1000 box tests a pixel).
+float shaftT(vec3 x) {
+  if (!uHasGroundMap) return 1.0;
+  float hx = dot(x, uSkyUp) - uGroundLevel;
+  vec3 g;
+  if (uPointLight) {
+    float hl = dot(uLight, uSkyUp) - uGroundLevel;
+    if (hl <= hx) return 1.0;
+    g = uLight + (x - uLight) * (hl / (hl - hx));
+  } else {
+    float lu = -dot(uLight, uSkyUp);
+    if (lu <= 1e-3) return 1.0;
+    g = x + uLight * (hx / lu);
+  }
+  return groundMapT(g);
+}
+
+${HAZE_GLSL}
+
+float rayEnd(vec3 dir) {
+  float up = dot(dir, uSkyUp), h0 = dot(uEye, uSkyUp) - uGroundLevel;
+  return up < -1e-6 && uHasGround && h0 > 0.0 ? h0 / -up : 1e4;
+}
+
 vec3 behind(vec3 dir) {
   if (!uSky) return uBackground;
   float up = dot(dir, uSkyUp);
@@ -259,9 +293,7 @@ vec3 behind(vec3 dir) {
     if (E > 0.0) {
       if (uHasGroundMap) {
         // The map's rectangle holds every shadow; outside it the ground is lit.
-        vec3 r = hit - uGroundOrigin;
-        vec2 uv = vec2(dot(r, uGroundU) / dot(uGroundU, uGroundU), dot(r, uGroundV) / dot(uGroundV, uGroundV));
-        if (all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) E *= texture(uGroundMap, uv).r;
+        E *= groundMapT(hit);
       } else {
         E *= groundShadow(hit);
       }
@@ -304,8 +336,14 @@ void main() {
   collect(dir);
   float C = 0.0, Tv = 1.0;
   int pi = 0;
+  // Light shafts: the haze in front of the first span and behind the last (not in impostors).
+  float jh = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+  float cosL = -dot(uLight, dir);
+  float tLast = 0.0;
+  for (int k = 0; k < ${MAX_HITS}; k++) { if (k >= nHits) break; tLast = max(tLast, hB[k].w); }
+  if (!uCapture) haze(0.0, nHits > 0 ? hA[0].w : rayEnd(dir), dir, cosL, jh, C, Tv);
   if (nHits > 0 && uSigmaT > 0.0) {
-    float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+    float j = jh;
     // Whether any two spans overlap along this ray; if none do (the common case), the march
     // follows one span at a time from copies in plain variables (no array indexing per sample).
     float tEnd = 0.0;
@@ -403,6 +441,7 @@ void main() {
     Tv *= 1.0 - clamp(m.a, 0.0, 1.0);
     pi++;
   }
+  if (!uCapture && nHits > 0 && Tv >= 0.005) haze(tLast, rayEnd(dir), dir, cosL, jh, C, Tv);
   if (uCapture) outColor = vec4(C, 0.0, 0.0, 1.0 - Tv);
   else outColor = vec4(toneMap(C * uLightColor + Tv * behind(dir), uExposure), 1.0);
 }`;

@@ -155,6 +155,55 @@ ${SAMPLE_LOOP_HEAD}      if (A >= 0.995) break;
   outColor = vec4(C + (1.0 - A) * uBackground, 1.0);
 }`;
 
+/** Samples per segment of the haze (light shafts) march. */
+export const HAZE_SAMPLES = 16;
+/** The haze's Henyey-Greenstein asymmetry: aerosols scatter forward (shafts show toward the sun). */
+export const HAZE_G = 0.7;
+
+/** Light shafts: a thin haze under the clouds, from the ground up to uHazeTop (the clouds' base),
+ * marched in the shader along the ray's parts outside the clouds ([0, the first cloud sample) in
+ * front, [the last, the ground or the layer's top] behind). Single scattering of the main light,
+ * shadowed by the clouds through shaftT(x) (the light's transmittance at x, which each shader
+ * defines: one volume's groundShadow(x), the scene's ground map along the light), with
+ * HG(HAZE_G), plus the sky's ambient A; extinction uHaze per world unit. Needs the sky, medium
+ * and shaftT declared before it. */
+export const HAZE_GLSL = `uniform float uHaze;            // the haze's extinction per world unit (0: none)
+uniform float uHazeTop;         // the layer's top above the ground: the clouds' base (world units)
+uniform float uHazeReach;       // how far from the eye the haze is marched (world units)
+
+// The haze between ta and tb along dir: C += Tv alpha S, Tv *= 1 - alpha per sample.
+void haze(float ta, float tb, vec3 dir, float cosSun, float j, inout float C, inout float Tv) {
+  if (uHaze <= 0.0 || !uSky) return;
+  // Clip to the layer (heights 0 to uHazeTop above the ground) and to uHazeReach from the eye:
+  // the haze fades out there rather than at the field's sides.
+  float h0 = dot(uEye, uSkyUp) - uGroundLevel, up = dot(dir, uSkyUp);
+  if (abs(up) > 1e-6) {
+    float tBottom = -h0 / up, tTop = (uHazeTop - h0) / up;
+    ta = max(ta, min(tBottom, tTop));
+    tb = min(tb, max(tBottom, tTop));
+  } else if (h0 < 0.0 || h0 > uHazeTop) return;
+  tb = min(tb, uHazeReach);
+  if (!(tb > ta)) return;
+  float dt = (tb - ta) / ${HAZE_SAMPLES}.0;
+  for (int s = 0; s < ${HAZE_SAMPLES}; s++) {
+    float t = ta + (float(s) + j) * dt;
+    vec3 x = uEye + t * dir;
+    // Thinning out over the last half of the reach (no edge where the march stops).
+    float keep = exp(-uHaze * dt * (1.0 - smoothstep(0.5 * uHazeReach, uHazeReach, t)));
+    float E = uPower, c = cosSun;
+    if (uPointLight) {
+      vec3 r = x - uLight;
+      float r2 = dot(r, r), len = sqrt(r2);
+      E = uPower / max(r2, ${MEDIUM_MIN_R2.toExponential()});
+      c = len > 0.0 ? -dot(r, dir) / len : 0.0;
+    }
+    float q = ${(1 + HAZE_G * HAZE_G).toFixed(4)} - ${(2 * HAZE_G).toFixed(4)} * c;
+    float P = ${((1 - HAZE_G * HAZE_G) / (4 * Math.PI)).toFixed(6)} / (q * sqrt(q));
+    C += Tv * (1.0 - keep) * (E * shaftT(x) * P + uAmbient);
+    Tv *= keep;
+  }
+}`;
+
 // --- physically based radiance ---------------------------------------------------------------
 export const MAX_OCTAVES = MEDIUM_MAX_OCTAVES;
 
@@ -330,6 +379,18 @@ vec3 behind(vec3 dir) {
   return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
 }
 
+// The light's transmittance at a point of the haze (under the cloud: where the ray toward the
+// light enters the box, as on the ground).
+float shaftT(vec3 x) { return groundShadow(x); }
+
+${HAZE_GLSL}
+
+// The ray's far end for the haze: the ground, or (looking up) far past the layer.
+float rayEnd(vec3 dir) {
+  float up = dot(dir, uSkyUp), h0 = dot(uEye, uSkyUp) - uGroundLevel;
+  return up < -1e-6 && uHasGround && h0 > 0.0 ? h0 / -up : 1e4;
+}
+
 // One sample of density rho = v.x > 0 and light transmittance T = v.y at x, standing for a
 // step h of the ray: C += Tv alpha S, Tv *= 1 - alpha.
 void addSample(vec3 x, vec2 v, float h, vec3 dir, float cosSun, vec3 toTex, inout float C, inout float Tv) {
@@ -344,8 +405,13 @@ void main() {
 ${RAY_SETUP}
   float C = 0.0;
   float Tv = 1.0;
-  if (t1 >= t0 && uSigmaT > 0.0) {
-    float j = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+  float jh = uJitter >= 0.0 ? uJitter : hash(gl_FragCoord.xy);
+  float cosL = -dot(uLight, dir);
+  bool cloud = t1 >= t0 && uSigmaT > 0.0;
+  // The haze in front of the cloud (or, with no cloud on this ray, all of it).
+  haze(0.0, cloud ? t0 : rayEnd(dir), dir, cosL, jh, C, Tv);
+  if (cloud) {
+    float j = jh;
     float ds = rayStep(dir, t0, t1);
     float m0 = max(0.0, ceil(t0 / ds - j));
     vec3 toTex = 0.5 / uBoxHalf;
@@ -371,6 +437,8 @@ ${SAMPLE_LOOP_HEAD}      vec3 x = uEye + t * dir;
         if (Tv < 0.005) break;
       }
     }
+    // The haze behind the cloud.
+    if (Tv >= 0.005) haze(t1, rayEnd(dir), dir, cosL, jh, C, Tv);
   }
   outColor = vec4(toneMap(C * uLightColor + Tv * behind(dir), uExposure), 1.0);
 }`;

@@ -15,6 +15,9 @@ export interface Flash {
 export const MAX_FLASHES = 3;
 export const FLASH_MAX_COORD = 1e4;
 export const FLASH_MAX_INTENSITY = 1e9;
+/** The page's new flash: 30 (irradiance units, as the sun's 3) at a tenth of a world unit, ten
+ * times the sun's there, falling off as 1 / r^2. */
+export const FLASH_DEFAULT_INTENSITY = 0.3;
 
 /** `x_y_z_I` per flash, joined by `+` (the link's `flash=` value). */
 export function formatFlashes(list: readonly Flash[]): string {

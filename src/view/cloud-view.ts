@@ -524,6 +524,20 @@ export class CloudView extends EventTarget {
     return this.scene.impostorOptions;
   }
 
+  /** The world position of the centre of the largest cloud shown (the largest labelled cloud's
+   * box, else the non-empty voxels' box, else the origin): where the page puts a new flash. */
+  largestCloudCentre(): [number, number, number] {
+    const up = this.lastUpload;
+    if (!up) return [0, 0, 0];
+    const vol = (b: readonly number[]) => (b[3] - b[0] + 1) * (b[4] - b[1] + 1) * (b[5] - b[2] + 1);
+    const b = up.clouds?.list.length ? [...up.clouds.list].sort((p, q) => vol(q.bounds) - vol(p.bounds))[0].bounds : this.info?.box;
+    if (!b) return [0, 0, 0];
+    const h = voxelSizes(up.dims, up.spacing);
+    // info.box is in the field's voxels; a half-resolution upload's are half as many.
+    const k = up.clouds ? 1 : up.half ? 0.5 : 1;
+    return [0, 1, 2].map((a) => ((b[a] + b[a + 3] + 1) / 2) * k * h[a] - (up.dims[a] * h[a]) / 2) as [number, number, number];
+  }
+
   /** Whether the ground is drawn under the sky: the state's choice, else on for a sky of clouds. */
   get groundShown(): boolean {
     return this.scene.groundShown(this.state);
@@ -571,11 +585,11 @@ export class CloudView extends EventTarget {
     const sky = physical && st.sky ? skyFor({ ...st, ground: this.groundShown }) : undefined;
     if (still) this.renderer.drawImage(still.rgba!, still.width, still.height, w, h);
     else if (this.scene.active && medium) this.scene.draw(cam, { slices: choice.slices, jitter: st.jitter, lightColor: st.color, lightIntensity: st.intensity,
-      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors, flashes: st.flashes }, w, h);
+      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors, flashes: st.flashes, haze: st.haze }, w, h);
     else this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
       lightColor: st.color, lightIntensity: st.intensity,
       background: physical ? this.backgroundRadiance : this.background,
-      medium, exposure: physical ? this.followingExposure() : st.exposure, sky, flashes: st.flashes }, w, h);
+      medium, exposure: physical ? this.followingExposure() : st.exposure, sky, flashes: st.flashes, haze: st.haze }, w, h);
     // drawNow: one pixel read back waits for the GPU, so its time is the frame's, not the call's.
     // A page frame never waits (a readback per frame stalls a GPU's pipeline): the frame timer
     // reads a GPU timer query frames later, or takes the time since the last frame.

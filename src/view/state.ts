@@ -73,6 +73,9 @@ export interface ViewState {
   impostors: boolean;
   /** Physical models: point lights besides the main light, up to three (src/scene/flashes.ts). */
   flashes: Flash[];
+  /** With the sky: light shafts, a haze from the ground to the clouds' base of this vertical
+   * optical depth (0: none; src/render/shaders.ts HAZE_GLSL). */
+  haze: number;
   /** Physical models: a progressive path-traced still (Core.renderPathtrace in the worker, at
    * half the canvas resolution) instead of the real-time image; restarts on any change. */
   pathtrace: boolean;
@@ -126,6 +129,7 @@ export const DEFAULT_STATE: ViewState = {
   place: [],
   impostors: true,
   flashes: [],
+  haze: 0,
   pathtrace: false,
   tf: DEFAULT_TF,
   variable: null,
@@ -301,6 +305,7 @@ export function parseFragment(fragment: string, defaults: ViewState = DEFAULT_ST
           state.impostors = value === '1';
           break;
         case 'flash': state.flashes = parseFlashes(value); break;
+        case 'haze': state.haze = number(value, 0, 10, 'haze'); break;
         case 'pt':
           if (value !== '0' && value !== '1') throw new Error('pt: expected 0 or 1');
           state.pathtrace = value === '1';
@@ -356,6 +361,7 @@ export function formatFragment(s: ViewState): string {
   if (s.place.length) parts.push(['place', formatPlacements(s.place)]);
   if (!s.impostors) parts.push(['impostors', '0']);
   if (s.flashes.length) parts.push(['flash', formatFlashes(s.flashes)]);
+  if (s.haze !== 0) parts.push(['haze', num(s.haze)]);
   if (s.pathtrace) parts.push(['pt', '1']);
   // Keep ',', ';' and ':' readable: they are legal in a fragment.
   const enc = (x: string) => encodeURIComponent(x).replace(/%2C/g, ',').replace(/%3B/g, ';').replace(/%3A/g, ':').replace(/%2F/g, '/');

@@ -10,6 +10,7 @@ import { describeSun } from '../../sky/sun-light.js';
 import type { OpticsMode } from '../../optics/optics.js';
 import type { FolderFile } from '../../view/protocol.js';
 import { VariablePicker } from './variable-picker.js';
+import { FLASH_DEFAULT_INTENSITY, MAX_FLASHES } from '../../scene/flashes.js';
 
 export interface PanelHooks {
   /** One file, or several (a time series). */
@@ -54,6 +55,9 @@ export class Panel {
   private g: HTMLInputElement;
   private ms: HTMLSelectElement;
   private ambient: HTMLInputElement;
+  private haze: HTMLInputElement;
+  private flashText: HTMLSpanElement;
+  private flashRow: HTMLDivElement;
   private exposure: HTMLInputElement;
   private physicalBox: HTMLDivElement;
   /** Hidden when the field has physical optics (the transfer function is not applied then). */
@@ -112,6 +116,18 @@ export class Panel {
     this.ms.onchange = () => view.setState({ ms: this.ms.value === 'volume' ? 'volume' : this.ms.value === '1' });
     this.ambient = slider(0, 1, 0.01);
     this.ambient.oninput = () => view.setState({ ambient: Number(this.ambient.value) });
+    this.haze = slider(0, 0.5, 0.01);
+    this.haze.oninput = () => view.setState({ haze: Number(this.haze.value) });
+    // A flash (a point light) at the centre of the largest cloud, or of the grid; up to three.
+    const addFlash = el('button', { type: 'button', text: 'add a flash', title: 'a point light inside the largest cloud (lightning); up to three' });
+    addFlash.onclick = () => {
+      const f = view.state.flashes;
+      if (f.length < MAX_FLASHES) view.setState({ flashes: [...f, { xyz: view.largestCloudCentre(), intensity: FLASH_DEFAULT_INTENSITY }] });
+    };
+    const clearFlashes = el('button', { type: 'button', text: 'clear', title: 'remove the flashes' });
+    clearFlashes.onclick = () => view.setState({ flashes: [] });
+    this.flashText = el('span', { class: 'hint' });
+    this.flashRow = el('div', { class: 'row' }, addFlash, clearFlashes, this.flashText);
     this.exposure = slider(-2, 2, 0.01);
     this.exposure.oninput = () => view.setState({ exposure: Number((2 ** Number(this.exposure.value)).toPrecision(3)) });
     this.pathtrace = el('input', { type: 'checkbox' });
@@ -152,11 +168,11 @@ export class Panel {
       section('Cloud', true, this.source, this.variables.element,
         el('p', { class: 'hint', text: 'Or drop files anywhere: NRRD, NetCDF, VDB, raw (asks for dims), Mitsuba .vol; several files: a time series; a Zarr folder.' })),
       section('Light', true, labelled('kind', this.kind), labelled('distance', this.dist), this.distText,
-        labelled('colour', this.color), labelled('intensity', this.intensity),
+        labelled('colour', this.color), labelled('intensity', this.intensity), this.flashRow,
         el('p', { class: 'hint', text: 'Shift-drag or right-drag on the view moves the light around the cloud.' })),
       section('Shading', true, el('label', { class: 'stack' }, el('span', { text: 'model' }), this.model), labelled('order', this.order), this.physicalBox),
       section('Rendering', false, labelled('slices', this.slices), labelled('manual slices', this.manual),
-        labelled('half-res texture when far', this.lod), labelled('sky', this.sky), labelled('ground under the grid', this.ground), labelled('up axis', this.up),
+        labelled('half-res texture when far', this.lod), labelled('sky', this.sky), labelled('ground under the grid', this.ground), labelled('haze (light shafts)', this.haze), labelled('up axis', this.up),
         labelled('vertical exaggeration', this.zscale), this.zscaleText,
         el('p', { class: 'hint', text: 'Drag: orbit. Wheel: zoom. Ctrl/middle-drag: pan. WASD QE: fly, arrows: look.' })),
       this.tfSection = section('Transfer function', false, this.tf.element),
@@ -258,6 +274,9 @@ export class Panel {
     this.g.value = String(sc.g);
     this.ms.value = s.ms === 'volume' ? 'volume' : s.ms ? '1' : '0';
     this.ambient.value = String(s.ambient);
+    this.haze.value = String(s.haze);
+    this.haze.disabled = !s.sky;
+    this.flashText.textContent = s.flashes.length ? `${s.flashes.length} flash${s.flashes.length > 1 ? 'es' : ''}` : 'no flashes';
     if (document.activeElement !== this.exposure) this.exposure.value = String(Math.log2(s.exposure));
     this.slices.value = typeof s.slices === 'number' ? 'manual' : s.slices;
     if (typeof s.slices === 'number') this.manual.value = String(s.slices);
