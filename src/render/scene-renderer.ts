@@ -34,6 +34,8 @@ export interface SceneDrawParams {
   sky?: SkyParams;
   /** Far clouds as impostors (default on where the context can render half floats). */
   impostors?: boolean;
+  /** The half-resolution level for instances whose voxels are under half a pixel (default on). */
+  lod?: boolean;
   /** Point lights besides medium.light, lit through the atlas's flashT. */
   flashes?: readonly Flash[];
   /** With the sky: light shafts in a haze from the ground to the lowest cloud's base (vertical optical depth). */
@@ -156,8 +158,9 @@ export class SceneRenderer {
     const occluders = this.occludersFor(m.light);
     this.checkImpostors(m, params.flashes);
     const useImpostors = (params.impostors ?? true) && this.canImpostors;
-    const wanted = chooseDraws(this.instances, camera, width, useImpostors ? this.options : null);
-    const draws: InstanceDraw[] = wanted.map((w) => ({ stepScale: w.stepScale, impostor: null }));
+    const wanted = chooseDraws(this.instances, camera, width, useImpostors ? this.options : null,
+      Math.max(...voxelSizes(this.dims, this.spacing)), params.lod === false ? 1 : this.atlasTex.levels);
+    const draws: InstanceDraw[] = wanted.map((w) => ({ stepScale: w.stepScale, level: w.level, impostor: null }));
     // Layers: released by the instances marched this frame, enough for those that want one.
     wanted.forEach((w, i) => { if (!w.impostor) this.release(i); });
     this.ensureImpostorLayers(wanted.filter((w) => w.impostor).length);
@@ -177,7 +180,7 @@ export class SceneRenderer {
     const common = (p: Program) => this.setCommon(p, params, m, exposure);
     if (toCapture.length) {
       // Captures read the table without impostors.
-      const plain = draws.map((d) => ({ stepScale: d.stepScale, impostor: null }));
+      const plain = draws.map((d) => ({ stepScale: d.stepScale, level: d.level, impostor: null }));
       this.uploadTable(instanceTable(this.instances, this.atlas, this.dims, this.spacing, occluders, plain), plain);
       for (const i of toCapture) this.capture(i, this.views[i]!, params, common);
     }

@@ -153,6 +153,7 @@ vec4 hB[${MAX_HITS}];
 vec4 hL[${MAX_HITS}];
 vec4 hU[${MAX_HITS}];
 ivec4 hOcc[${MAX_HITS}];
+float hLevel[${MAX_HITS}];       // the atlas level to sample (0 or 1)
 int nHits = 0;
 // The impostors the ray crosses, nearest first: where, and the texel it reads (uv | layer).
 float pT[${MAX_IMPOSTOR_HITS}];
@@ -165,13 +166,16 @@ void addHit(int id, vec3 o, vec3 d, vec2 s) {
   for (int q = ${MAX_HITS - 1}; q > 0; q--) {
     if (q > j) continue;
     if (hA[q - 1].w <= s.x) break;
-    hA[q] = hA[q - 1]; hB[q] = hB[q - 1]; hL[q] = hL[q - 1]; hU[q] = hU[q - 1]; hOcc[q] = hOcc[q - 1];
+    hA[q] = hA[q - 1]; hB[q] = hB[q - 1]; hL[q] = hL[q - 1]; hU[q] = hU[q - 1]; hOcc[q] = hOcc[q - 1]; hLevel[q] = hLevel[q - 1];
     j = q - 1;
   }
   hA[j] = vec4(o, s.x);
   hB[j] = vec4(d, s.y);
-  hL[j] = vec4(row(id, 5).xyz, row(id, 5).w);
-  hU[j] = vec4(row(id, 6).xyz, uBoxMax[id].w);
+  // Level 1 samples between its own texel centres in the slot, so it never blends two clouds.
+  vec4 lvl1 = row(id, 12);
+  hLevel[j] = lvl1.w;
+  hL[j] = vec4(row(id, 5).xyz + (lvl1.w > 0.0 ? 0.5 : 0.0), row(id, 5).w);
+  hU[j] = vec4(lvl1.w > 0.0 ? lvl1.xyz : row(id, 6).xyz, uBoxMax[id].w);
   hOcc[j] = ivec4(row(id, 7));
   nHits = min(nHits + 1, ${MAX_HITS});
 }
@@ -304,9 +308,9 @@ vec3 behind(vec3 dir) {
 }
 
 // One span's sample at t (x: the world point, L: toward the light), added to rho, T and M.
-void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M, inout vec4 TF) {
+void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float level, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M, inout vec4 TF) {
   vec3 a = clamp(A.xyz + t * B.xyz, lo.xyz, hi.xyz) * uAtlasInv;
-  vec2 v = textureLod(uAtlas, a, 0.0).rg;
+  vec2 v = textureLod(uAtlas, a, level).rg;
   float r = clamp(v.x, 0.0, 1.0) * lo.w;
   if (r <= 0.0) return;
   float Tr = clamp(v.y, 0.0, 1.0);
@@ -317,7 +321,7 @@ void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float t, vec3 x, ve
   }
   rho += r;
   T += r * Tr;
-  if (uMsVolume) M += r * textureLod(uAtlasMs, a, 0.0);
+  if (uMsVolume) M += r * textureLod(uAtlasMs, a, level);
   if (uFlashes > 0) TF += r * textureLod(uAtlasFlash, a, 0.0);
 }
 
@@ -356,6 +360,7 @@ void main() {
     int cur = 0;
     vec4 cA = hA[0], cB = hB[0], cL = hL[0], cU = hU[0];
     ivec4 cO = hOcc[0];
+    float cLevel = hLevel[0];
     // The single-volume shader's step (rayStep): at most about one voxel along any axis.
     vec3 q3 = abs(dir) * uInvVoxel;
     float qm = max(max(q3.x, q3.y), q3.z);
@@ -391,12 +396,12 @@ void main() {
         // Past the current span: on to the next (spans are sorted by t0 and do not overlap).
         if (t > cB.w && cur + 1 < nHits) {
           cur++;
-          cA = hA[cur]; cB = hB[cur]; cL = hL[cur]; cU = hU[cur]; cO = hOcc[cur];
+          cA = hA[cur]; cB = hB[cur]; cL = hL[cur]; cU = hU[cur]; cO = hOcc[cur]; cLevel = hLevel[cur];
         }
         if (t < cA.w) next = cA.w;
         else if (t <= cB.w) {
           stepScale = cU.w;
-          sampleSpan(cA, cB, cL, cU, cO, t, x, L, rho, T, M, TF);
+          sampleSpan(cA, cB, cL, cU, cO, cLevel, t, x, L, rho, T, M, TF);
         }
       } else {
         for (int e = 0; e < ${MAX_HITS}; e++) {
@@ -404,7 +409,7 @@ void main() {
           if (t < hA[e].w) { next = min(next, hA[e].w); continue; }
           if (t > hB[e].w) continue;
           stepScale = min(stepScale, hU[e].w);
-          sampleSpan(hA[e], hB[e], hL[e], hU[e], hOcc[e], t, x, L, rho, T, M, TF);
+          sampleSpan(hA[e], hB[e], hL[e], hU[e], hOcc[e], hLevel[e], t, x, L, rho, T, M, TF);
         }
       }
       if (rho > 0.0) { T /= rho; M /= rho; TF /= rho; }

@@ -18,8 +18,11 @@ export interface Tile {
   /** The copied block: first voxel in the field and size (bounds grown by 1, clipped). */
   start: Vec3i;
   size: Vec3i;
-  /** Where the block sits in the atlas (voxels). */
+  /** Where the block sits in the atlas (voxels), and its slot there: the size rounded up to
+   * even, so that the half-resolution level's texels never straddle two clouds (the extra
+   * voxels repeat the block's last layer). */
   offset: Vec3i;
+  slot: Vec3i;
 }
 
 export interface Atlas {
@@ -35,11 +38,12 @@ export interface Atlas {
  * bounds a packing that wastes space). */
 export const ATLAS_MAX_VOXELS = 2 ** 28;
 
-/** The copied block of a cloud: its bounds grown by one voxel, clipped to the field. */
+/** The copied block of a cloud: its bounds grown by one voxel, clipped to the field, its start
+ * moved down to an even voxel (so that the block's half-resolution texels are the field's). */
 export function tileBlock(bounds: Bounds, dims: readonly [number, number, number]): { start: Vec3i; size: Vec3i } {
   const start: Vec3i = [0, 0, 0], size: Vec3i = [0, 0, 0];
   for (let a = 0; a < 3; a++) {
-    start[a] = Math.max(0, bounds[a] - 1);
+    start[a] = Math.max(0, bounds[a] - 1) & ~1;
     size[a] = Math.min(dims[a] - 1, bounds[a + 3] + 1) - start[a] + 1;
   }
   return { start, size };
@@ -107,19 +111,21 @@ export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, 
   if (labels && labels.length !== n) throw new Error(`atlas: ${labels.length} labels for ${n} voxels`);
   if (flashT && flashT.length !== 4 * n) throw new Error(`atlas: ${flashT.length} flash values for ${n} voxels (4 per voxel)`);
   const blocks = clouds.map((c) => tileBlock(c.bounds, dims));
-  const { dims: ad, offsets } = packBoxes(blocks.map((b) => b.size), maxSide);
+  const slots = blocks.map((b) => b.size.map((v) => v + (v & 1)) as Vec3i);
+  const { dims: ad, offsets } = packBoxes(slots, maxSide);
   const an = ad[0] * ad[1] * ad[2];
   if (an > ATLAS_MAX_VOXELS) throw new Error(`atlas: ${ad.join('x')} voxels exceed ${ATLAS_MAX_VOXELS}`);
   const out = new Uint16Array(channels * an);
   const flashOut = flashT ? new Uint16Array(4 * an) : undefined;
-  const tiles: Tile[] = clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start, size: blocks[t].size, offset: offsets[t] }));
+  const tiles: Tile[] = clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start, size: blocks[t].size, offset: offsets[t], slot: slots[t] }));
   for (const tile of tiles) {
     const [sx, sy, sz] = tile.size, [ox, oy, oz] = tile.offset, [x0, y0, z0] = tile.start;
-    for (let k = 0; k < sz; k++) {
-      for (let j = 0; j < sy; j++) {
-        let src = x0 + nx * (y0 + j + ny * (z0 + k));
+    for (let k = 0; k < tile.slot[2]; k++) {
+      for (let j = 0; j < tile.slot[1]; j++) {
+        const row = x0 + nx * (y0 + Math.min(j, sy - 1) + ny * (z0 + Math.min(k, sz - 1)));
         let dst = ox + ad[0] * (oy + j + ad[1] * (oz + k));
-        for (let i = 0; i < sx; i++, src++, dst++) {
+        for (let i = 0; i < tile.slot[0]; i++, dst++) {
+          const src = row + Math.min(i, sx - 1);
           const own = !labels || labels[src] === tile.label;
           out[2 * dst] = own ? texels[2 * src] : 0;
           out[2 * dst + 1] = texels[2 * src + 1];

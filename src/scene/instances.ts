@@ -26,7 +26,7 @@ export interface Instance {
  * texture read each). */
 export const MAX_OCCLUDERS = 4;
 /** RGBA32F texels per instance row of the table. */
-export const TABLE_TEXELS = 12;
+export const TABLE_TEXELS = 13;
 /** Most instances the scene shader reads: their boxes fill a uniform block of 16 KiB, the
  * least WebGL2 guarantees (MAX_UNIFORM_BLOCK_SIZE). */
 export const MAX_INSTANCES = 512;
@@ -89,6 +89,8 @@ export function findOccluders(instances: readonly Instance[], light: Light): num
  * impostor (the image of it the renderer keeps) or none. */
 export interface InstanceDraw {
   stepScale: number;
+  /** The atlas's level to sample: 0 full resolution, 1 half (a voxel under half a pixel). */
+  level?: 0 | 1;
   impostor: { layer: number; centre: Vec3; radius: number; normal: Vec3; right: Vec3; up: Vec3 } | null;
 }
 
@@ -97,7 +99,8 @@ export interface InstanceDraw {
  * 0 the world box (min | group), 1 (max | step multiplier), 2-4 the rows of the affine map from
  * world to atlas voxels (xyz | w), 5 the tile's clamp in atlas voxels (min | extinction
  * multiplier 1 / scale), 6 (max | impostor layer or -1), 7 four occluder indices (-1: none),
- * 8 the impostor's centre | radius, 9 its normal, 10 right, 11 up. The map is axis-aligned
+ * 8 the impostor's centre | radius, 9 its normal, 10 right, 11 up, 12 the half-resolution
+ * level's clamp max (its min is texel 5's + 0.5) | the level to sample. The map is axis-aligned
  * (translation and scale), so the world box's span along a ray is the atlas box's.
  */
 export function instanceTable(instances: readonly Instance[], atlas: Atlas, dims: readonly [number, number, number],
@@ -118,6 +121,9 @@ export function instanceTable(instances: readonly Instance[], atlas: Atlas, dims
       row[24 + a] = tile.offset[a] + tile.size[a] - 0.5;
     }
     row[23] = 1 / inst.scale;
+    // Level 1's texel centres in the slot (even offset and size): offset + 1 .. offset + slot - 1.
+    for (let a = 0; a < 3; a++) row[48 + a] = tile.offset[a] + (tile.slot?.[a] ?? tile.size[a]) - 1;
+    row[51] = d?.level ?? 0;
     row[27] = d?.impostor ? d.impostor.layer : -1;
     for (let o = 0; o < MAX_OCCLUDERS; o++) row[28 + o] = occluders[r]?.[o] ?? -1;
     if (d?.impostor) {

@@ -39,8 +39,12 @@ const sub = (a: readonly number[], b: readonly number[]): Vec3 => [a[0] - b[0], 
 const norm = (a: Vec3): Vec3 => { const l = Math.hypot(...a) || 1; return [a[0] / l, a[1] / l, a[2] / l]; };
 const cross = (a: Vec3, b: Vec3): Vec3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 
-/** Per instance: the step multiplier and whether it wants an impostor (options null: never). */
-export function chooseDraws(instances: readonly Instance[], camera: Camera, widthPx: number, options: ImpostorOptions | null): { stepScale: number; impostor: boolean }[] {
+/** Per instance: the step multiplier, the atlas level (1, half resolution, where the field's
+ * largest world voxel `voxel` times the copy's scale is under half a pixel at the instance's
+ * nearest point, as chooseSlices decides for one volume; levels: how many the atlas has), and
+ * whether it wants an impostor (options null: never). */
+export function chooseDraws(instances: readonly Instance[], camera: Camera, widthPx: number, options: ImpostorOptions | null,
+  voxel = 0, levels = 1): { stepScale: number; impostor: boolean; level: 0 | 1 }[] {
   const tanHalf = Math.tan((camera.fovDeg * Math.PI) / 360);
   const dist = instances.map((inst) => Math.hypot(...sub(inst.centre, camera.eye)));
   // The nearest instance's surface sets the base step (uStep is for it).
@@ -51,7 +55,9 @@ export function chooseDraws(instances: readonly Instance[], camera: Camera, widt
     const stepScale = inst.scale * Math.min(MAX_STEP_SCALE, Math.max(1, surface / near));
     const px = (inst.radius / (d * tanHalf)) * (widthPx / 2);
     const impostor = options !== null && d > 2 * inst.radius && px < options.pixels;
-    return { stepScale, impostor };
+    const footprint = (2 * surface * tanHalf) / Math.max(1, widthPx);
+    const level: 0 | 1 = levels > 1 && voxel * inst.scale < 0.5 * footprint ? 1 : 0;
+    return { stepScale, impostor, level };
   });
 }
 

@@ -585,7 +585,7 @@ export class CloudView extends EventTarget {
     const sky = physical && st.sky ? skyFor({ ...st, ground: this.groundShown }) : undefined;
     if (still) this.renderer.drawImage(still.rgba!, still.width, still.height, w, h);
     else if (this.scene.active && medium) this.scene.draw(cam, { slices: choice.slices, jitter: st.jitter, lightColor: st.color, lightIntensity: st.intensity,
-      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors, flashes: st.flashes, haze: st.haze }, w, h);
+      background: this.backgroundRadiance, medium, exposure: this.followingExposure(), sky, impostors: st.impostors, flashes: st.flashes, haze: st.haze, lod: st.lod }, w, h);
     else this.renderer.draw(cam, { slices: choice.slices, lod: choice.lod, jitter: st.jitter,
       lightColor: st.color, lightIntensity: st.intensity,
       background: physical ? this.backgroundRadiance : this.background,

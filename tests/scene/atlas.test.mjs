@@ -112,13 +112,14 @@ describe('packBoxes', () => {
 
 describe('tileBlock', () => {
   const dims = [20, 10, 6];
-  test('grows the bounds by one voxel on each side inside the grid', () => {
-    assert.deepEqual(tileBlock([3, 2, 1, 7, 5, 3], dims), { start: [2, 1, 0], size: [7, 6, 5] });
+  test('grows the bounds by one voxel on each side inside the grid, the start down to even', () => {
+    // 3..7 -> 2..8; 2..5 -> 1..6, start 0; 1..3 -> 0..4.
+    assert.deepEqual(tileBlock([3, 2, 1, 7, 5, 3], dims), { start: [2, 0, 0], size: [7, 7, 5] });
   });
   test('clips at the grid on both ends', () => {
     // Low ends at 0: no voxel -1. High ends at the last voxel: no voxel past it.
     assert.deepEqual(tileBlock([0, 0, 0, 19, 9, 5], dims), { start: [0, 0, 0], size: [20, 10, 6] });
-    assert.deepEqual(tileBlock([0, 4, 5, 0, 4, 5], dims), { start: [0, 3, 4], size: [2, 3, 2] });
+    assert.deepEqual(tileBlock([0, 4, 5, 0, 4, 5], dims), { start: [0, 2, 4], size: [2, 4, 2] });
     assert.deepEqual(tileBlock([19, 9, 0, 19, 9, 0], dims), { start: [18, 8, 0], size: [2, 2, 2] });
   });
   test('a grid one voxel wide on an axis gives a block one voxel wide', () => {
@@ -148,9 +149,10 @@ function field(channels, seed = 5) {
   return { dims, n, texels, labels, clouds, idx };
 }
 
-/** The block a cloud's tile must copy, computed here: bounds - 1 .. bounds + 1, clipped. */
+/** The block a cloud's tile must copy, computed here: bounds - 1 .. bounds + 1, clipped, the
+ * start rounded down to even (the field's half-resolution texels). */
 function expectedBlock(bounds, dims) {
-  const lo = [0, 1, 2].map((a) => Math.max(0, bounds[a] - 1));
+  const lo = [0, 1, 2].map((a) => 2 * Math.floor(Math.max(0, bounds[a] - 1) / 2));
   const hi = [0, 1, 2].map((a) => Math.min(dims[a] - 1, bounds[a + 3] + 1));
   return { lo, hi };
 }
@@ -192,6 +194,21 @@ describe('buildAtlas', () => {
         }
       });
       assert.ok(masked > holes && holes > 0, `the blocks include other clouds' voxels (${masked - holes}) and empty ones (${holes})`);
+      // The slot: the block's size rounded up to even (offsets even too, so the half-resolution
+      // level never blends two clouds); its extra voxels repeat the block's last voxel per axis.
+      atlas.tiles.forEach((tile, t) => {
+        assert.deepEqual(tile.slot, tile.size.map((v) => v + (v % 2)), `tile ${t} slot`);
+        assert.ok(tile.offset.every((o) => o % 2 === 0), `tile ${t} offset ${tile.offset} even`);
+        for (let k = 0; k < tile.slot[2]; k++) for (let j = 0; j < tile.slot[1]; j++) for (let i = 0; i < tile.slot[0]; i++) {
+          if (i < tile.size[0] && j < tile.size[1] && k < tile.size[2]) continue;
+          const dst = i + tile.offset[0] + ad[0] * (j + tile.offset[1] + ad[1] * (k + tile.offset[2]));
+          assert.equal(covered[dst], 0, `pad voxel of tile ${t} written by another tile`);
+          covered[dst] = 1;
+          const [si, sj, sk] = [Math.min(i, tile.size[0] - 1), Math.min(j, tile.size[1] - 1), Math.min(k, tile.size[2] - 1)];
+          const src = f.idx(tile.start[0] + si, tile.start[1] + sj, tile.start[2] + sk);
+          assert.equal(atlas.texels[2 * dst + 1], f.texels[2 * src + 1], `tile ${t} pad ${i},${j},${k}: T repeats the edge`);
+        }
+      });
       // Nothing outside the tiles: atlas voxels no tile owns hold zeros in every channel.
       for (let v = 0; v < an; v++) {
         if (covered[v]) continue;
@@ -204,8 +221,14 @@ describe('buildAtlas', () => {
   test('labels null and label 0: the whole field, nothing masked', () => {
     const f = field(2, 11);
     const atlas = buildAtlas(f.texels, f.dims, [{ label: 0, bounds: [0, 0, 0, f.dims[0] - 1, f.dims[1] - 1, f.dims[2] - 1] }], null, 64);
-    assert.deepEqual(atlas.dims, f.dims);
-    assert.deepEqual(Array.from(atlas.texels), Array.from(f.texels));
+    // The atlas is the field, each side rounded up to even (the extra voxels repeat the last layer).
+    assert.deepEqual(atlas.dims, f.dims.map((v) => v + (v % 2)));
+    const ad = atlas.dims;
+    for (let k = 0; k < f.dims[2]; k++) for (let j = 0; j < f.dims[1]; j++) for (let i = 0; i < f.dims[0]; i++) {
+      const src = f.idx(i, j, k), dst = i + ad[0] * (j + ad[1] * k);
+      assert.equal(atlas.texels[2 * dst], f.texels[2 * src]);
+      assert.equal(atlas.texels[2 * dst + 1], f.texels[2 * src + 1]);
+    }
   });
 
   test('an atlas that needs a side over maxSide is refused', () => {

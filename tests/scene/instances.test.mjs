@@ -116,8 +116,8 @@ describe('instanceTable: the affine map from world to atlas voxels', () => {
       const map = (p) => [0, 1, 2].map((a) => row[8 + 4 * a] * p[0] + row[9 + 4 * a] * p[1] + row[10 + 4 * a] * p[2] + row[11 + 4 * a]);
       const cloud = CLOUDS[x.tile], tile = atlas.tiles[x.tile], p = placements[x.group];
       const b = cloud.bounds;
-      // The block: bounds grown by one voxel, clipped.
-      const lo = [0, 1, 2].map((a) => Math.max(0, b[a] - 1)), hi = [0, 1, 2].map((a) => Math.min(DIMS[a] - 1, b[a + 3] + 1));
+      // The block: bounds grown by one voxel, clipped, its start down to even.
+      const lo = [0, 1, 2].map((a) => 2 * Math.floor(Math.max(0, b[a] - 1) / 2)), hi = [0, 1, 2].map((a) => Math.min(DIMS[a] - 1, b[a + 3] + 1));
       for (let k = lo[2]; k <= hi[2]; k++) for (let j = lo[1]; j <= hi[1]; j++) for (let i = lo[0]; i <= hi[0]; i++) {
         const v = [i, j, k];
         const world = v.map((c, a) => p.translate[a] + p.scale * ((c + 0.5) * h - half[a]));
