@@ -187,7 +187,8 @@ export class SceneRenderer {
     const layers = draws.filter((d) => d.impostor).length;
     const captured = toCapture.length;
     this.uploadTable(instanceTable(this.instances, this.atlas, this.dims, this.spacing, occluders, draws), draws);
-    const groundMap = params.sky?.groundAlbedo ? this.updateGroundMap(params, m, common) : false;
+    // The ground's shadow map also lights the haze (light shafts) with the ground off.
+    const groundMap = params.sky && (params.sky.groundAlbedo || (params.haze ?? 0) > 0) ? this.updateGroundMap(params, m, common) : false;
     const grid = binTiles(this.instances, camera, width, height);
     this.uploadTiles(grid.data);
     const p = this.program;

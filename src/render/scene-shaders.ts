@@ -14,8 +14,7 @@
 // T of the occluder at the point where the ray toward the light enters its box is the light's
 // transmittance through it); the ground is shadowed the same way.
 import { TONEMAP_GLSL } from './tonemap.js';
-import { HAZE_GLSL, MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES, SCATTER_GLSL } from './shaders.js';
-import { MEDIUM_MIN_R2 } from '../core/scene.js';
+import { BEHIND_GLSL, HAZE_GLSL, MAX_OCTAVES, MAX_STEPS, MAX_SUBSTEPS, TAU_MAX, MAX_RAY_SAMPLES, SCATTER_GLSL } from './shaders.js';
 import { MAX_INSTANCES, MAX_OCCLUDERS } from '../scene/instances.js';
 import { TILE_MAX, TILE_PX } from '../scene/tiles.js';
 
@@ -24,7 +23,6 @@ export const MAX_HITS = 8;
 /** Most impostors one ray composites (the nearest). */
 export const MAX_IMPOSTOR_HITS = 4;
 
-const MIN_R2 = MEDIUM_MIN_R2.toExponential();
 
 export const SCENE_FRAGMENT_SHADER = `#version 300 es
 precision highp float;
@@ -275,37 +273,10 @@ float shaftT(vec3 x) {
 
 ${HAZE_GLSL}
 
-float rayEnd(vec3 dir) {
-  float up = dot(dir, uSkyUp), h0 = dot(uEye, uSkyUp) - uGroundLevel;
-  return up < -1e-6 && uHasGround && h0 > 0.0 ? h0 / -up : 1e4;
-}
+// The ground's shadow: the map where there is one, else every instance tested.
+float groundT(vec3 hit) { return uHasGroundMap ? groundMapT(hit) : groundShadow(hit); }
 
-vec3 behind(vec3 dir) {
-  if (!uSky) return uBackground;
-  float up = dot(dir, uSkyUp);
-  float height = dot(uEye, uSkyUp) - uGroundLevel;
-  if (uHasGround && up < 0.0 && height > 0.0) {
-    vec3 hit = uEye + dir * (height / -up);
-    float E = 0.0;
-    if (uPointLight) {
-      vec3 r = uLight - hit;
-      float r2 = dot(r, r);
-      E = uPower * max(0.0, dot(r, uSkyUp)) / (sqrt(r2) * max(r2, ${MIN_R2}));
-    } else {
-      E = uPower * max(0.0, -dot(uLight, uSkyUp));
-    }
-    if (E > 0.0) {
-      if (uHasGroundMap) {
-        // The map's rectangle holds every shadow; outside it the ground is lit.
-        E *= groundMapT(hit);
-      } else {
-        E *= groundShadow(hit);
-      }
-    }
-    return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
-  }
-  return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
-}
+${BEHIND_GLSL}
 
 // One span's sample at t (x: the world point, L: toward the light), added to rho, T and M.
 void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float level, float t, vec3 x, vec3 L, inout float rho, inout float T, inout vec4 M, inout vec4 TF) {

@@ -7,6 +7,9 @@ import { TONEMAP_GLSL } from './tonemap.js';
 import { MEDIUM_MAX_OCTAVES, MEDIUM_MIN_R2, RENDER_MAX_SLICES } from '../core/scene.js';
 import { MAX_FLASHES } from '../scene/flashes.js';
 
+/** A point light's irradiance is I / max(r^2, this) (MEDIUM_MIN_R2), as a GLSL float literal. */
+const MIN_R2_GLSL = MEDIUM_MIN_R2.toExponential();
+
 export const VERTEX_SHADER = `#version 300 es
 // A full-screen triangle; the fragment shader builds each pixel's ray itself.
 void main() {
@@ -160,6 +163,38 @@ export const HAZE_SAMPLES = 16;
 /** The haze's Henyey-Greenstein asymmetry: aerosols scatter forward (shafts show toward the sun). */
 export const HAZE_G = 0.7;
 
+/** What a ray sees behind the clouds (both physical shaders): the background, or the sky and the
+ * ground, the ground's direct light times groundT(hit) (each shader's shadow of its clouds),
+ * its sky light not; and rayEnd, the ray's far end for the haze. Needs the sky and medium
+ * uniforms and groundT declared before it. */
+export const BEHIND_GLSL = `vec3 behind(vec3 dir) {
+  if (!uSky) return uBackground;
+  float up = dot(dir, uSkyUp);
+  float height = dot(uEye, uSkyUp) - uGroundLevel;
+  if (uHasGround && up < 0.0 && height > 0.0) {
+    // The ground: irradiance from the light (a sun's E cos; a point light's I cos / r^2 at the
+    // hit point) and from the sky (pi A for a uniform sky of radiance A, the medium's ambient).
+    vec3 hit = uEye + dir * (height / -up);
+    float E = 0.0;
+    if (uPointLight) {
+      vec3 r = uLight - hit;
+      float r2 = dot(r, r);
+      E = uPower * max(0.0, dot(r, uSkyUp)) / (sqrt(r2) * max(r2, ${MIN_R2_GLSL}));
+    } else {
+      E = uPower * max(0.0, -dot(uLight, uSkyUp));
+    }
+    if (E > 0.0) E *= groundT(hit);
+    return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
+  }
+  return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
+}
+
+// The ray's far end for the haze: the ground, or (looking up) far past the layer.
+float rayEnd(vec3 dir) {
+  float up = dot(dir, uSkyUp), h0 = dot(uEye, uSkyUp) - uGroundLevel;
+  return up < -1e-6 && uHasGround && h0 > 0.0 ? h0 / -up : 1e4;
+}`;
+
 /** Light shafts: a thin haze under the clouds, from the ground up to uHazeTop (the clouds' base),
  * marched in the shader along the ray's parts outside the clouds ([0, the first cloud sample) in
  * front, [the last, the ground or the layer's top] behind). Single scattering of the main light,
@@ -190,13 +225,8 @@ void haze(float ta, float tb, vec3 dir, float cosSun, float j, inout float C, in
     vec3 x = uEye + t * dir;
     // Thinning out over the last half of the reach (no edge where the march stops).
     float keep = exp(-uHaze * dt * (1.0 - smoothstep(0.5 * uHazeReach, uHazeReach, t)));
-    float E = uPower, c = cosSun;
-    if (uPointLight) {
-      vec3 r = x - uLight;
-      float r2 = dot(r, r), len = sqrt(r2);
-      E = uPower / max(r2, ${MEDIUM_MIN_R2.toExponential()});
-      c = len > 0.0 ? -dot(r, dir) / len : 0.0;
-    }
+    float E, c;
+    lightAt(x, dir, cosSun, E, c);
     float q = ${(1 + HAZE_G * HAZE_G).toFixed(4)} - ${(2 * HAZE_G).toFixed(4)} * c;
     float P = ${((1 - HAZE_G * HAZE_G) / (4 * Math.PI)).toFixed(6)} / (q * sqrt(q));
     C += Tv * (1.0 - keep) * (E * shaftT(x) * P + uAmbient);
@@ -232,14 +262,22 @@ float octaveSum(float T, float c) {
   return P;
 }
 
-float scatter(vec3 x, float T, vec4 M, vec4 TF, vec3 dir, float cosSun) {
-  float E = uPower, c = cosSun;
+// The main light at x for a ray along dir: its irradiance E (a sun's, or a point light's
+// I / max(r^2, MIN_R2)) and the cosine c of the scattering angle (a sun's: cosSun).
+void lightAt(vec3 x, vec3 dir, float cosSun, out float E, out float c) {
+  E = uPower;
+  c = cosSun;
   if (uPointLight) {
     vec3 r = x - uLight;
     float r2 = dot(r, r), len = sqrt(r2);
-    E = uPower / max(r2, ${MEDIUM_MIN_R2.toExponential()});
+    E = uPower / max(r2, ${MIN_R2_GLSL});
     c = len > 0.0 ? -dot(r, dir) / len : 0.0;
   }
+}
+
+float scatter(vec3 x, float T, vec4 M, vec4 TF, vec3 dir, float cosSun) {
+  float E, c;
+  lightAt(x, dir, cosSun, E, c);
   float P = octaveSum(T, c);
   float Ms = 0.0;
   if (uMsVolume) {
@@ -256,11 +294,10 @@ float scatter(vec3 x, float T, vec4 M, vec4 TF, vec3 dir, float cosSun) {
     vec3 r = x - uFlashPos[f];
     float r2 = dot(r, r), len = sqrt(r2);
     float cf = len > 0.0 ? -dot(r, dir) / len : 0.0;
-    S += uFlashPower[f] / max(r2, ${MEDIUM_MIN_R2.toExponential()}) * octaveSum(TF[f], cf);
+    S += uFlashPower[f] / max(r2, ${MIN_R2_GLSL}) * octaveSum(TF[f], cf);
   }
   return uAlbedo * S;
 }`;
-const MIN_R2_GLSL = MEDIUM_MIN_R2.toExponential(); // "1e-4", a GLSL float literal
 // The CPU reference is cv_render_physical (wasm/render.c; model in wasm/cloudview.h): the same
 // rays, sample positions, sub-box and trilinear (density, T) samples as above, then per sample
 // dtau = sigma_t rho ds, alpha = 1 - exp(-dtau), S = albedo (E(x) P + A T^q) with the octave
@@ -355,41 +392,16 @@ float groundShadow(vec3 g) {
   return fetch(clamp(g + te * l, -uBoxHalf, uBoxHalf), 0.5 / uBoxHalf).y;
 }
 
-// What a ray sees behind the cloud: the background, or the sky and the ground (its direct light
-// shadowed by the cloud, its sky light not).
-vec3 behind(vec3 dir) {
-  if (!uSky) return uBackground;
-  float up = dot(dir, uSkyUp);
-  float height = dot(uEye, uSkyUp) - uGroundLevel;
-  if (uHasGround && up < 0.0 && height > 0.0) {
-    // The ground: irradiance from the light (a sun's E cos; a point light's I cos / r^2 at the
-    // hit point) and from the sky (pi A for a uniform sky of radiance A, the medium's ambient).
-    vec3 hit = uEye + dir * (height / -up);
-    float E = 0.0;
-    if (uPointLight) {
-      vec3 r = uLight - hit;
-      float r2 = dot(r, r);
-      E = uPower * max(0.0, dot(r, uSkyUp)) / (sqrt(r2) * max(r2, ${MIN_R2_GLSL}));
-    } else {
-      E = uPower * max(0.0, -dot(uLight, uSkyUp));
-    }
-    if (E > 0.0) E *= groundShadow(hit);
-    return uGround * (E + 3.14159265 * uAmbient) * uLightColor;
-  }
-  return mix(uSkyHorizon, uSkyZenith, sqrt(clamp(up, 0.0, 1.0)));
-}
+// The ground's shadow: the cloud's (groundShadow).
+float groundT(vec3 hit) { return groundShadow(hit); }
+
+${BEHIND_GLSL}
 
 // The light's transmittance at a point of the haze (under the cloud: where the ray toward the
 // light enters the box, as on the ground).
 float shaftT(vec3 x) { return groundShadow(x); }
 
 ${HAZE_GLSL}
-
-// The ray's far end for the haze: the ground, or (looking up) far past the layer.
-float rayEnd(vec3 dir) {
-  float up = dot(dir, uSkyUp), h0 = dot(uEye, uSkyUp) - uGroundLevel;
-  return up < -1e-6 && uHasGround && h0 > 0.0 ? h0 / -up : 1e4;
-}
 
 // One sample of density rho = v.x > 0 and light transmittance T = v.y at x, standing for a
 // step h of the ray: C += Tv alpha S, Tv *= 1 - alpha.
