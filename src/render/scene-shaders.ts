@@ -284,15 +284,17 @@ void sampleSpan(vec4 A, vec4 B, vec4 lo, vec4 hi, ivec4 occ, float level, float 
   vec2 v = textureLod(uAtlas, a, level).rg;
   float r = clamp(v.x, 0.0, 1.0) * lo.w;
   if (r <= 0.0) return;
-  float Tr = clamp(v.y, 0.0, 1.0);
+  // Other copies between x and the light dim all the light that reaches x from it: the direct
+  // beam's T and the multiple-scattering volume's radiance (shaded with this copy alone) alike.
+  float occT = 1.0;
   for (int o = 0; o < ${MAX_OCCLUDERS}; o++) {
     int b = occ[o];
     if (b < 0) break;
-    Tr *= throughInstance(b, x, L);
+    occT *= throughInstance(b, x, L);
   }
   rho += r;
-  T += r * Tr;
-  if (uMsVolume) M += r * textureLod(uAtlasMs, a, level);
+  T += r * clamp(v.y, 0.0, 1.0) * occT;
+  if (uMsVolume) M += r * occT * textureLod(uAtlasMs, a, level);
   if (uFlashes > 0) TF += r * textureLod(uAtlasFlash, a, 0.0);
 }
 
