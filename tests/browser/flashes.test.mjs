@@ -36,111 +36,39 @@
 // failed check keeps its images in a new temporary folder either way).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { join } from 'node:path';
-import { writeFileSync, mkdtempSync, mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { root, core } from '../helpers.mjs';
-import { launch } from './harness.mjs';
-import { skipNoChromium } from './util.mjs';
-import { scenePage, project } from './scene-page.mjs';
+import { skipNoChromium, psnr, flipToRgb } from './util.mjs';
+import { scenePage, drawFrames, project } from './scene-page.mjs';
+import { startPhysical, blobs, cpuPhysicalLinear, imageKeeper } from './physical-page.mjs';
 
 const W = 160, H = 120;
 const MIN_PSNR_DB = 60;
 const MAX_SAME = 2;
 const SIGMA_T = 20;
 
-/** Density of spherical blobs [i, j, k, r] (voxels): 1 - (d/r)^2 inside each. */
-function blobs(D, list) {
-  const rho = new Float32Array(D[0] * D[1] * D[2]);
-  for (let k = 0, q = 0; k < D[2]; k++) for (let j = 0; j < D[1]; j++) for (let i = 0; i < D[0]; i++, q++) {
-    let v = 0;
-    for (const [x, y, z, r] of list) { const d = Math.hypot(i - x, j - y, k - z) / r; if (d < 1) v = Math.max(v, 1 - d * d); }
-    rho[q] = v;
-  }
-  return rho;
-}
-
-function psnr(a, b) {
-  let se = 0, max = 0, off = 0;
-  for (let i = 0; i < a.length; i++) {
-    const d = a[i] - b[i];
-    se += d * d;
-    if (Math.abs(d) > max) max = Math.abs(d);
-    if (d) off++;
-  }
-  const mse = se / a.length;
-  return { db: mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse), max, off };
-}
-
-/** WebGL pixels (RGBA, rows bottom-up) as RGB rows from the top, like Core.renderPhysical's. */
-function toRgb(data) {
-  const out = new Uint8Array(W * H * 3);
-  for (let y = 0; y < H; y++) for (let x = 0; x < W; x++) {
-    const s = 4 * ((H - 1 - y) * W + x), d = 3 * (y * W + x);
-    out[d] = data[s]; out[d + 1] = data[s + 1]; out[d + 2] = data[s + 2];
-  }
-  return out;
-}
+const toRgb = (data) => flipToRgb({ w: W, h: H, data });
+const keep = imageKeeper('CLOUDVIEW_FLASH_OUT', 'cloudview-flash-', W, H);
 
 /**
- * Draws in the page's canvas: spec { kind: 'single', dims, texels, flashT? } (VolumeRenderer,
- * setVolume's flashT) or { kind: 'scene', dims, atlas: { dims, tiles, texels, flashT? } }
- * (SceneRenderer, no placements: the field's own clouds). One image (RGBA, bottom-up) per params.
+ * Draws in the page's canvas (scene-page.mjs's drawFrames): spec { kind: 'single', dims, texels,
+ * flashT? } (VolumeRenderer, setVolume's flashT) or { kind: 'scene', dims, atlas: { dims, tiles,
+ * texels, flashT? } } (SceneRenderer, no placements: the field's own clouds). One image (RGBA,
+ * bottom-up) per params.
  */
 async function draw(page, spec, camera, paramsList) {
-  const images = await page.evaluate(async ([spec, camera, paramsList]) => {
-    const canvas = document.getElementById('view');
-    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
-    let r;
-    const u16 = (a) => (a ? Uint16Array.from(a) : undefined);
-    if (spec.kind === 'single') {
-      const { VolumeRenderer } = await import('/render/renderer.js');
-      r = new VolumeRenderer(gl);
-      r.setVolume(spec.dims, u16(spec.texels), undefined, u16(spec.flashT));
-    } else {
-      const { SceneRenderer } = await import('/render/scene-renderer.js');
-      r = new SceneRenderer(gl);
-      const a = spec.atlas;
-      r.setScene({ dims: a.dims, tiles: a.tiles, texels: u16(a.texels), ...(a.flashT ? { flashT: u16(a.flashT) } : {}) }, spec.dims, undefined, []);
-    }
-    const out = [];
-    for (const params of paramsList) {
-      r.draw(camera, params, canvas.width, canvas.height);
-      const px = new Uint8Array(canvas.width * canvas.height * 4);
-      gl.readPixels(0, 0, canvas.width, canvas.height, gl.RGBA, gl.UNSIGNED_BYTE, px);
-      out.push(Array.from(px));
-    }
-    const err = gl.getError();
-    r.dispose?.();
-    if (err) throw new Error(`GL error 0x${err.toString(16)}`);
-    return out;
-  }, [spec, camera, paramsList]);
+  const frames = await drawFrames(page, { placements: [], ...spec }, paramsList.map((params) => ({ camera, params })));
   assert.deepEqual(page.errors, [], 'no page errors');
-  return images;
+  return frames.map((f) => f.data);
 }
 
 describe('flashes: point lights besides the main light', { skip: skipNoChromium }, () => {
-  let b, c, server, base, mod, page;
+  let env, c, mod, page;
   before(async () => {
-    b = await launch();
-    c = await core();
-    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
-    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
-    base = `http://127.0.0.1:${server.address().port}/`;
-    mod = {
-      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
-      half: await import(join(root, 'dist', 'render', 'half.js')),
-      tonemap: await import(join(root, 'dist', 'render', 'tonemap.js')),
-      atlas: await import(join(root, 'dist', 'scene', 'atlas.js')),
-      clouds: await import(join(root, 'dist', 'core', 'clouds.js')),
-      png: await import(join(root, 'dist', 'cli', 'png.js')),
-    };
-    page = await scenePage(b, base, W, H);
+    ({ c, mod } = env = await startPhysical(['texture', 'tonemap', 'atlas', 'clouds']));
+    page = await scenePage(env.b, env.base, W, H);
   });
   after(async () => {
     await page?.context().close();
-    await b?.close();
-    if (server) await new Promise((r) => server.close(r));
+    await env?.close();
   });
 
   // Two blobs in a 32 x 24 x 24 box (voxel h = 2/32; x in [-1, 1], y and z in [-0.75, 0.75]),
@@ -161,12 +89,7 @@ describe('flashes: point lights besides the main light', { skip: skipNoChromium 
   const pointAt = (f) => ({ kind: 'point', xyz: f.xyz });
 
   /** Linear radiance of one light on the CPU (renderPhysical: one light only). */
-  function cpuLinear(T, med, background) {
-    const { quantizeHalf } = mod.half;
-    const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
-      jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background };
-    return c.renderPhysical(quantizeHalf(rho), quantizeHalf(T), D, view, med, W, H).rgb;
-  }
+  const cpuLinear = (T, medium, background) => cpuPhysicalLinear(c, rho, T, D, camera, params, W, H, { medium, background });
   /** The sun with the ambient and the background, plus each flash as a point light alone. */
   function cpuSum(Tsun, flashes) {
     const sum = Float32Array.from(cpuLinear(Tsun, medium, params.background));
@@ -175,15 +98,6 @@ describe('flashes: point lights besides the main light', { skip: skipNoChromium 
       for (let i = 0; i < sum.length; i++) sum[i] += one[i];
     }
     return mod.tonemap.toneMapRgb8(sum, params.exposure);
-  }
-
-  /** Keeps the images of a failed check in a new temporary folder (all of them in $CLOUDVIEW_FLASH_OUT when set). */
-  function keep(t, name, images, failed) {
-    if (!failed && !process.env.CLOUDVIEW_FLASH_OUT) return;
-    const dir = process.env.CLOUDVIEW_FLASH_OUT || mkdtempSync(join(tmpdir(), 'cloudview-flash-'));
-    mkdirSync(dir, { recursive: true });
-    for (const [label, rgb] of Object.entries(images)) writeFileSync(join(dir, `${name}.${label}.png`), mod.png.encodePng(W, H, rgb));
-    t.diagnostic(`images written to ${dir}`);
   }
 
   /** Mean over RGB of |a - b| on the cloud's pixels within `radius` of (cx, cy) (rows from the

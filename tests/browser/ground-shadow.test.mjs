@@ -11,11 +11,9 @@
 // one at x = -0.79 is shadowed. With the old unshadowed ground both of these fail.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { join } from 'node:path';
-import { writeFileSync } from 'node:fs';
-import { root, core, tempDir } from '../helpers.mjs';
-import { launch, canvasPixels } from './harness.mjs';
-import { skipNoChromium } from './util.mjs';
+import { skipNoChromium, flipToRgb } from './util.mjs';
+import { project as projectAt } from './scene-page.mjs';
+import { startPhysical, cpuPhysical, drawOnce, checkPsnr } from './physical-page.mjs';
 
 const MIN_PHYSICAL_PSNR_DB = 60; // reference.test.mjs's bound for the physical path
 const W = 256, H = 192;
@@ -28,37 +26,8 @@ function slab() {
   return rho;
 }
 
-function psnr(a, b) {
-  let se = 0, max = 0, off = 0;
-  for (let i = 0; i < a.length; i++) {
-    const d = a[i] - b[i];
-    se += d * d;
-    if (Math.abs(d) > max) max = Math.abs(d);
-    if (d) off++;
-  }
-  const mse = se / a.length;
-  return { db: mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse), max, off };
-}
-
-/** WebGL pixels (RGBA, bottom-up) as RGB rows from the top, like Core.renderPhysical's output. */
-function flipToRgb(img) {
-  const out = new Uint8Array(img.w * img.h * 3);
-  for (let y = 0; y < img.h; y++) for (let x = 0; x < img.w; x++) for (let c = 0; c < 3; c++) {
-    out[3 * (y * img.w + x) + c] = img.data[4 * ((img.h - 1 - y) * img.w + x) + c];
-  }
-  return out;
-}
-
-/** The pixel (column, row from the top) that world point p falls on (cloudview.h's camera). */
-function project(camera, p) {
-  const sub = (a, b) => a.map((v, i) => v - b[i]), dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-  const unit = (a) => { const l = Math.hypot(...a); return a.map((v) => v / l); };
-  const f = unit(sub(camera.target, camera.eye)), r = unit(cross(f, camera.up)), v = cross(r, f);
-  const d = sub(p, camera.eye), t = Math.tan((camera.fovDeg * Math.PI) / 360);
-  const sx = dot(d, r) / dot(d, f), sy = dot(d, v) / dot(d, f);
-  return [Math.round(((sx / t + 1) / 2) * W - 0.5), Math.round(((1 - sy / (t * (H / W))) / 2) * H - 0.5)];
-}
+/** The pixel (column, row from the top) that world point p falls on (cloudview.h's camera), rounded. */
+const project = (camera, p) => projectAt(camera, p, W, H).map(Math.round);
 
 /** Mean luminance-ish (R + G + B) of the 5 x 5 pixels around (x, y). */
 function brightness(rgb, [x, y]) {
@@ -71,24 +40,9 @@ function brightness(rgb, [x, y]) {
 }
 
 describe('the cloud\'s shadow on the ground: shader vs CPU reference', { skip: skipNoChromium }, () => {
-  let b, c, server, base, mod;
-  before(async () => {
-    b = await launch();
-    c = await core();
-    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
-    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
-    base = `http://127.0.0.1:${server.address().port}/`;
-    mod = {
-      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
-      half: await import(join(root, 'dist', 'render', 'half.js')),
-      tonemap: await import(join(root, 'dist', 'render', 'tonemap.js')),
-      png: await import(join(root, 'dist', 'cli', 'png.js')),
-    };
-  });
-  after(async () => {
-    await b?.close();
-    if (server) await new Promise((r) => server.close(r));
-  });
+  let env, c, mod;
+  before(async () => { ({ c, mod } = env = await startPhysical(['texture'])); });
+  after(async () => { await env?.close(); });
 
   const density = slab();
   const camera = { eye: [0.3, -3.0, 0.0], target: [-0.2, 0, -0.6], up: [0, 0, 1], fovDeg: 60 };
@@ -97,49 +51,17 @@ describe('the cloud\'s shadow on the ground: shader vs CPU reference', { skip: s
     background: [0, 0, 0], exposure: 1.5, sky,
     medium: { light, sigmaT: 6, albedo: 0.9, g: 0.6, irradiance: 3, intensity: 3 * 2 * 2, ambient: 0.15 } });
 
-  async function gpuImage(T, params) {
-    const page = await b.page(W, H);
-    await page.route('**/favicon.ico', (route) => route.fulfill({ status: 204, body: '' }));
-    await page.goto(base + 'public/samples/index.json'); // any page of the modules' origin
-    await page.setContent(`<canvas id="view" width="${W}" height="${H}"></canvas>`);
-    await page.evaluate(async ([dims, texels, camera, params]) => {
-      const { VolumeRenderer } = await import('/render/renderer.js');
-      const canvas = document.getElementById('view');
-      const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
-      const r = new VolumeRenderer(gl);
-      r.setVolume(dims, Uint16Array.from(texels), undefined);
-      r.draw(camera, params, canvas.width, canvas.height);
-      gl.finish();
-    }, [[N, N, N], Array.from(mod.texture.packRG16F(density, T)), camera, params]);
-    const img = await canvasPixels(page);
-    assert.deepEqual(page.errors, []);
-    await page.context().close();
-    return flipToRgb(img);
-  }
-
-  function cpuImage(T, params) {
-    const { quantizeHalf } = mod.half;
-    const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
-      jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background: params.background };
-    const image = c.renderPhysical(quantizeHalf(density), quantizeHalf(T), [N, N, N], view, params.medium, W, H, undefined,
-      undefined, { ...params.sky, groundLevel: -1 }); // the box's bottom along z
-    return mod.tonemap.toneMapRgb8(image.rgb, params.exposure);
-  }
+  const gpuImage = async (T, params) =>
+    flipToRgb(await drawOnce(env.b, env.base, W, H, [N, N, N], mod.texture.packRG16F(density, T), camera, params));
+  const cpuImage = (T, params) =>
+    cpuPhysical(c, density, T, [N, N, N], camera, params, W, H, { sky: { ...params.sky, groundLevel: -1 } }); // the box's bottom along z
 
   /** Shades, draws on both sides, compares; returns the GPU image and the parameters. */
   async function both(t, name, light) {
     const params = paramsFor(light);
     const T = c.shadePhysical(density, [N, N, N], light, params.medium.sigmaT).transmittance;
-    const gpu = await gpuImage(T, params), cpu = cpuImage(T, params);
-    const r = psnr(gpu, cpu);
-    t.diagnostic(`${name}: PSNR ${r.db.toFixed(1)} dB over RGB, ${r.off} of ${gpu.length} channel values differ, max |diff| ${r.max}`);
-    if (!(r.db >= MIN_PHYSICAL_PSNR_DB) || process.env.CLOUDVIEW_KEEP_IMAGES) {
-      const dir = tempDir();
-      writeFileSync(join(dir, `${name}.gpu.png`), mod.png.encodePng(W, H, gpu));
-      writeFileSync(join(dir, `${name}.cpu.png`), mod.png.encodePng(W, H, cpu));
-      t.diagnostic(`images written to ${dir}`);
-    }
-    assert.ok(r.db >= MIN_PHYSICAL_PSNR_DB, `${name}: PSNR ${r.db.toFixed(2)} dB < ${MIN_PHYSICAL_PSNR_DB} dB`);
+    const gpu = await gpuImage(T, params);
+    checkPsnr(t, name, gpu, cpuImage(T, params), W, H, MIN_PHYSICAL_PSNR_DB);
     return { gpu, params };
   }
 

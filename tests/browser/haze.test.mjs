@@ -46,13 +46,9 @@
 // folder either way).
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { join } from 'node:path';
-import { writeFileSync, mkdtempSync, mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { root, core } from '../helpers.mjs';
-import { launch } from './harness.mjs';
-import { skipNoChromium } from './util.mjs';
+import { skipNoChromium, psnr, flipToRgb, channelDiff } from './util.mjs';
 import { scenePage, drawFrames } from './scene-page.mjs';
+import { startPhysical, cpuPhysical, imageKeeper } from './physical-page.mjs';
 
 const W = 160, H = 120;
 const D = [32, 32, 16];
@@ -80,35 +76,10 @@ function slab() {
 }
 
 /** RGB rows from the top of an RGBA bottom-up image. */
-function toRgb(data) {
-  const out = new Uint8Array(W * H * 3);
-  for (let y = 0; y < H; y++) for (let x = 0; x < W; x++) for (let k = 0; k < 3; k++) out[3 * (y * W + x) + k] = data[4 * ((H - 1 - y) * W + x) + k];
-  return out;
-}
-
-function psnr(a, b) {
-  let se = 0, max = 0, off = 0;
-  for (let i = 0; i < a.length; i++) {
-    const d = a[i] - b[i];
-    se += d * d;
-    if (Math.abs(d) > max) max = Math.abs(d);
-    if (d) off++;
-  }
-  const mse = se / a.length;
-  return { db: mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse), max, off };
-}
-
+const toRgb = (data) => flipToRgb({ w: W, h: H, data });
 /** Max and count of per-channel differences (RGB) of two RGBA images, and where the max is. */
-function compare(a, b) {
-  let max = 0, off = 0, at = -1;
-  for (let i = 0; i < a.length; i++) {
-    if ((i & 3) === 3) continue;
-    const d = Math.abs(a[i] - b[i]);
-    if (d) off++;
-    if (d > max) { max = d; at = i >> 2; }
-  }
-  return { max, off, at: at < 0 ? null : [at % W, H - 1 - Math.floor(at / W)] };
-}
+const compare = (a, b) => channelDiff(a, b, W, H);
+const keep = imageKeeper('CLOUDVIEW_HAZE_OUT', 'cloudview-haze-', W, H);
 
 const unit = (a) => { const l = Math.hypot(...a); return a.map((v) => v / l); };
 const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
@@ -141,7 +112,7 @@ function shadowFraction(ray, sun, grow, eye) {
 }
 
 describe('light shafts: the haze under the clouds', { skip: skipNoChromium }, () => {
-  let b, c, server, base, mod, page;
+  let env, c, mod, page;
   const density = slab();
   const camera = { eye: [-2.2, 0, -0.05], target: [1.3, 0, GROUND], up: [0, 0, 1], fovDeg: 50 };
   const sky = { up: [0, 0, 1], zenith: [0.2, 0.35, 0.7], horizon: [0.6, 0.7, 0.8], groundAlbedo: [0.16, 0.16, 0.13] };
@@ -173,30 +144,8 @@ describe('light shafts: the haze under the clouds', { skip: skipNoChromium }, ()
   const scene = (light, frames, unshadowed = false) =>
     drawFrames(page, { kind: 'scene', dims: D, atlas: unshadowed ? fields.unshadowed.split : fields.shaded(light).split, placements: [] }, frames);
 
-  function keep(t, name, images, failed) {
-    if (!failed && !process.env.CLOUDVIEW_HAZE_OUT) return;
-    const dir = process.env.CLOUDVIEW_HAZE_OUT || mkdtempSync(join(tmpdir(), 'cloudview-haze-'));
-    mkdirSync(dir, { recursive: true });
-    for (const [label, data] of Object.entries(images)) {
-      writeFileSync(join(dir, `${name}.${label}.png`), mod.png.encodePng(W, H, data.length === W * H * 3 ? data : toRgb(data)));
-    }
-    t.diagnostic(`images written to ${dir}`);
-  }
-
   before(async () => {
-    b = await launch();
-    c = await core();
-    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
-    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
-    base = `http://127.0.0.1:${server.address().port}/`;
-    mod = {
-      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
-      half: await import(join(root, 'dist', 'render', 'half.js')),
-      tonemap: await import(join(root, 'dist', 'render', 'tonemap.js')),
-      atlas: await import(join(root, 'dist', 'scene', 'atlas.js')),
-      clouds: await import(join(root, 'dist', 'core', 'clouds.js')),
-      png: await import(join(root, 'dist', 'cli', 'png.js')),
-    };
+    ({ c, mod } = env = await startPhysical(['texture', 'atlas', 'clouds']));
     const lab = mod.clouds.labelClouds(c.exports, density, D);
     const pack = (T) => {
       const texels = mod.texture.packRG16F(density, T);
@@ -213,12 +162,11 @@ describe('light shafts: the haze under the clouds', { skip: skipNoChromium }, ()
         return cache.get(key);
       },
     };
-    page = await scenePage(b, base, W, H);
+    page = await scenePage(env.b, env.base, W, H);
   });
   after(async () => {
     await page?.context().close();
-    await b?.close();
-    if (server) await new Promise((r) => server.close(r));
+    await env?.close();
   });
 
   const img = {};
@@ -239,13 +187,7 @@ describe('light shafts: the haze under the clouds', { skip: skipNoChromium }, ()
     // Not vacuous: the haze changes the image.
     assert.ok(compare(img.hazy.data, img.zero.data).max > 10, 'haze 0.3 changes the image');
 
-    const params = paramsFor(overhead);
-    const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
-      jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background: params.background };
-    const q = mod.half.quantizeHalf;
-    const cpuImg = c.renderPhysical(q(density), q(fields.shaded(overhead).T), D, view, params.medium, W, H, undefined, undefined,
-      { ...sky, groundLevel: GROUND });
-    const cpu = mod.tonemap.toneMapRgb8(cpuImg.rgb, params.exposure);
+    const cpu = cpuPhysical(c, density, fields.shaded(overhead).T, D, camera, paramsFor(overhead), W, H, { sky: { ...sky, groundLevel: GROUND } });
     const gpu = toRgb(img.zero.data);
     const r = psnr(gpu, cpu);
     t.diagnostic(`haze 0 vs CPU reference: PSNR ${r.db.toFixed(1)} dB, ${r.off} of ${gpu.length} channel values differ, max |diff| ${r.max}`);

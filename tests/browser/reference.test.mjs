@@ -23,42 +23,19 @@
 // and shading errors and leaves ~35 dB of margin for another rasterizer's precision.
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, writeFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { root, fixtures, core, readNrrdFile, tempDir } from '../helpers.mjs';
+import { root, fixtures, core, readNrrdFile } from '../helpers.mjs';
 import { launch, waitReady, canvasPixels } from './harness.mjs';
-import { skipNoChromium, cloudFraction } from './util.mjs';
+import { skipNoChromium, cloudFraction, psnr, flipToRgb } from './util.mjs';
+import { startPhysical, cpuPhysical as cpuReference, drawOnce, checkPsnr } from './physical-page.mjs';
 
 const { boxHalf } = await import(join(root, 'dist', 'core', 'voxel-size.js'));
 
 const MIN_PSNR_DB = 50;
 const W = 256, H = 192;
 
-/** WebGL pixels (RGBA, bottom-up) as RGB rows from the top, like Core.render's output. */
-function flipToRgb(img) {
-  const out = new Uint8Array(img.w * img.h * 3);
-  for (let y = 0; y < img.h; y++) {
-    for (let x = 0; x < img.w; x++) {
-      const s = 4 * ((img.h - 1 - y) * img.w + x), d = 3 * (y * img.w + x);
-      out[d] = img.data[s]; out[d + 1] = img.data[s + 1]; out[d + 2] = img.data[s + 2];
-    }
-  }
-  return out;
-}
-
 const rgba = (rgb) => Array.from({ length: (rgb.length / 3) * 4 }, (_, i) => (i % 4 === 3 ? 255 : rgb[(i >> 2) * 3 + (i % 4)]));
-
-function psnr(a, b) {
-  let se = 0, max = 0, off = 0;
-  for (let i = 0; i < a.length; i++) {
-    const d = a[i] - b[i];
-    se += d * d;
-    if (Math.abs(d) > max) max = Math.abs(d);
-    if (d) off++;
-  }
-  const mse = se / a.length;
-  return { db: mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse), max, off };
-}
 
 describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
   let b, c, mod;
@@ -116,16 +93,8 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
   }
 
   function compare(t, name, gpu, cpu) {
-    const r = psnr(gpu, cpu);
     t.diagnostic(`${name}: cloud covers ${(100 * cloudFraction({ w: W, h: H, data: rgba(gpu) })).toFixed(1)}% of the image`);
-    t.diagnostic(`${name}: PSNR ${r.db.toFixed(1)} dB over RGB, ${r.off} of ${gpu.length} channel values differ, max |diff| ${r.max}`);
-    if (!(r.db >= MIN_PSNR_DB)) {
-      const dir = tempDir();
-      writeFileSync(join(dir, `${name}.gpu.png`), mod.png.encodePng(W, H, gpu));
-      writeFileSync(join(dir, `${name}.cpu.png`), mod.png.encodePng(W, H, cpu));
-      t.diagnostic(`images written to ${dir}`);
-    }
-    assert.ok(r.db >= MIN_PSNR_DB, `${name}: PSNR ${r.db.toFixed(2)} dB < ${MIN_PSNR_DB} dB`);
+    checkPsnr(t, name, gpu, cpu, W, H, MIN_PSNR_DB, null); // images kept only when under the bound
   }
 
   test('procedural 64^3 sample, point light', async (t) => {
@@ -179,72 +148,26 @@ describe('WebGL vs CPU reference', { skip: skipNoChromium }, () => {
 // medium and tone-map error above and leaves ~30 dB for another rasterizer's precision.
 const MIN_PHYSICAL_PSNR_DB = 60;
 describe('WebGL vs CPU reference, physical radiance', { skip: skipNoChromium }, () => {
-  let b, c, server, base, mod;
-  before(async () => {
-    b = await launch();
-    c = await core();
-    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
-    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
-    base = `http://127.0.0.1:${server.address().port}/`;
-    mod = {
-      procedural: await import(join(root, 'dist', 'formats', 'procedural.js')),
-      cloudview: await import(join(root, 'dist', 'core', 'cloudview.js')),
-      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
-      half: await import(join(root, 'dist', 'render', 'half.js')),
-      tonemap: await import(join(root, 'dist', 'render', 'tonemap.js')),
-      png: await import(join(root, 'dist', 'cli', 'png.js')),
-    };
-  });
-  after(async () => {
-    await b?.close();
-    if (server) await new Promise((r) => server.close(r));
-  });
+  let env, c, mod;
+  before(async () => { ({ c, mod } = env = await startPhysical(['procedural', 'cloudview', 'texture'])); });
+  after(async () => { await env?.close(); });
 
-  /** Draws once with VolumeRenderer and DrawParams.medium in a blank page; RGB rows from the top. */
+  /** Draws once with VolumeRenderer and DrawParams.medium in a blank page (RGBA, bottom-up). */
   async function gpuPhysical(dims, texels, camera, params, spacing) {
-    const page = await b.page(W, H);
-    await page.route('**/favicon.ico', (route) => route.fulfill({ status: 204, body: '' })); // the browser asks once
-    await page.goto(base + 'public/samples/index.json'); // any page of the modules' origin
-    await page.setContent(`<canvas id="view" width="${W}" height="${H}"></canvas>`);
-    await page.evaluate(async ([dims, texels, camera, params, spacing]) => {
-      const { VolumeRenderer } = await import('/render/renderer.js');
-      const canvas = document.getElementById('view');
-      const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false });
-      const r = new VolumeRenderer(gl);
-      r.setVolume(dims, Uint16Array.from(texels), spacing ?? undefined);
-      r.draw(camera, params, canvas.width, canvas.height);
-      gl.finish();
-    }, [dims, Array.from(texels), camera, params, spacing ?? null]);
-    const img = await canvasPixels(page);
-    assert.deepEqual(page.errors, []);
-    await page.context().close();
+    const img = await drawOnce(env.b, env.base, W, H, dims, texels, camera, params, spacing);
     assert.deepEqual([img.w, img.h], [W, H]);
     return img;
   }
 
   function cpuPhysical(density, T, dims, camera, params, multiscatter, spacing) {
-    const { quantizeHalf, quantizeHalfSigned } = mod.half;
-    const view = { eye: camera.eye, target: camera.target, up: camera.up, fovDeg: camera.fovDeg, slices: params.slices,
-      jitter: params.jitter, lightColor: params.lightColor, lightIntensity: params.lightIntensity, background: params.background };
     // The page's sky (DrawParams.sky) on the CPU: the ground at the bottom of the box along up.
     const sky = params.sky ? { ...params.sky, groundLevel: -boxHalf(dims, spacing)[params.sky.up.findIndex((v) => v !== 0)] } : undefined;
-    const image = c.renderPhysical(quantizeHalf(density), quantizeHalf(T), dims, view, params.medium, W, H, spacing,
-      multiscatter ? quantizeHalfSigned(multiscatter) : undefined, sky);
-    return mod.tonemap.toneMapRgb8(image.rgb, params.exposure);
+    return cpuReference(c, density, T, dims, camera, params, W, H, { spacing, multiscatter, sky });
   }
 
   function compare(t, name, gpu, cpu) {
-    const r = psnr(gpu, cpu);
     t.diagnostic(`${name}: cloud covers ${(100 * cloudFraction({ w: W, h: H, data: rgba(gpu) })).toFixed(1)}% of the image`);
-    t.diagnostic(`${name}: PSNR ${r.db.toFixed(1)} dB over RGB, ${r.off} of ${gpu.length} channel values differ, max |diff| ${r.max}`);
-    if (!(r.db >= MIN_PHYSICAL_PSNR_DB) || process.env.CLOUDVIEW_KEEP_IMAGES) {
-      const dir = tempDir();
-      writeFileSync(join(dir, `${name}.gpu.png`), mod.png.encodePng(W, H, gpu));
-      writeFileSync(join(dir, `${name}.cpu.png`), mod.png.encodePng(W, H, cpu));
-      t.diagnostic(`images written to ${dir}`);
-    }
-    assert.ok(r.db >= MIN_PHYSICAL_PSNR_DB, `${name}: PSNR ${r.db.toFixed(2)} dB < ${MIN_PHYSICAL_PSNR_DB} dB`);
-    return r;
+    return checkPsnr(t, name, gpu, cpu, W, H, MIN_PHYSICAL_PSNR_DB);
   }
 
   test('procedural 64^3, point light, defaults, thesis transmittance', async (t) => {

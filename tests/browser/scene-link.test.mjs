@@ -27,7 +27,7 @@ import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { root } from '../helpers.mjs';
 import { launch, waitReady, canvasPixels } from './harness.mjs';
-import { skipNoChromium } from './util.mjs';
+import { skipNoChromium, discBrightness } from './util.mjs';
 import { project } from './scene-page.mjs';
 
 const W = 200, H = 150;
@@ -55,17 +55,7 @@ function shadowLink(ms, sun, place) {
 }
 
 /** Mean R + G + B over the disc of DISC_PX pixels around copy A's centre (the origin). */
-function aBrightness(img) {
-  const [cx, cy] = project(CAMERA, [0, 0, 0], img.w, img.h);
-  let s = 0, n = 0;
-  for (let y = 0; y < img.h; y++) for (let x = 0; x < img.w; x++) {
-    if (Math.hypot(x - cx, y - cy) > DISC_PX) continue;
-    const o = 4 * ((img.h - 1 - y) * img.w + x);
-    s += img.data[o] + img.data[o + 1] + img.data[o + 2];
-    n++;
-  }
-  return s / n;
-}
+const aBrightness = (img) => discBrightness(img.data, img.w, img.h, project(CAMERA, [0, 0, 0], img.w, img.h), DISC_PX);
 
 describe('the page from a link holding a scene: lights, flashes, copies, haze, ground', { skip: skipNoChromium }, () => {
   let b, state;

@@ -14,8 +14,9 @@ export async function scenePage(b, base, W, H) {
 }
 
 /**
- * Draws `frames` ({ camera, params, inject? }) in the page. spec: { kind: 'single', dims, texels }
- * or { kind: 'scene', dims, atlas: { dims, tiles, texels }, placements, options? }. Texels are
+ * Draws `frames` ({ camera, params, inject? }) in the page. spec: { kind: 'single', dims, texels,
+ * flashT? } or { kind: 'scene', dims, atlas: { dims, tiles, texels, flashT? }, placements, options? }
+ * (flashT: the flashes' T, setVolume's and the atlas's). Texels and flashT are
  * plain arrays of half-float bits. inject (scene only, before the frame): 'swap' exchanges the
  * right and up axes of every kept impostor, 'offset:DX,DY,DZ' moves every impostor's quad (and
  * its instance's centre, so that it is not captured again) by that world vector: test-only
@@ -30,13 +31,14 @@ export async function drawFrames(page, spec, frames) {
     if (spec.kind === 'single') {
       const { VolumeRenderer } = await import('/render/renderer.js');
       renderer = new VolumeRenderer(gl);
-      renderer.setVolume(spec.dims, Uint16Array.from(spec.texels), spec.spacing);
+      renderer.setVolume(spec.dims, Uint16Array.from(spec.texels), spec.spacing, spec.flashT ? Uint16Array.from(spec.flashT) : undefined);
     } else {
       const { SceneRenderer } = await import('/render/scene-renderer.js');
       renderer = new SceneRenderer(gl);
       scene = true;
       Object.assign(renderer.options, spec.options ?? {});
-      renderer.setScene({ dims: spec.atlas.dims, tiles: spec.atlas.tiles, texels: Uint16Array.from(spec.atlas.texels) },
+      const a = spec.atlas;
+      renderer.setScene({ dims: a.dims, tiles: a.tiles, texels: Uint16Array.from(a.texels), ...(a.flashT ? { flashT: Uint16Array.from(a.flashT) } : {}) },
         spec.dims, spec.spacing, spec.placements);
     }
     const out = [];

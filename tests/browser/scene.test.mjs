@@ -30,12 +30,11 @@
 import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { writeFileSync, mkdtempSync, mkdirSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { root, core } from '../helpers.mjs';
-import { launch, waitReady } from './harness.mjs';
-import { skipNoChromium } from './util.mjs';
+import { root } from '../helpers.mjs';
+import { waitReady } from './harness.mjs';
+import { skipNoChromium, channelDiff, discBrightness } from './util.mjs';
 import { scenePage, drawFrames, project } from './scene-page.mjs';
+import { startPhysical, blobs, imageKeeper } from './physical-page.mjs';
 
 const W = 160, H = 120;
 /** Largest per-channel difference (8-bit) between renderers that draw the same thing. */
@@ -45,28 +44,10 @@ const sunOverhead = { kind: 'directional', xyz: [0, 0, 1] };
 const sunSlant = { kind: 'directional', xyz: [0.3, 0.2, 1] };
 const SIGMA_T = 20;
 
-/** Density of spherical blobs [i, j, k, r] (voxels) in a grid: 1 - (d/r)^2 inside each. */
-function blobs(D, list) {
-  const rho = new Float32Array(D[0] * D[1] * D[2]);
-  for (let k = 0, q = 0; k < D[2]; k++) for (let j = 0; j < D[1]; j++) for (let i = 0; i < D[0]; i++, q++) {
-    let v = 0;
-    for (const [x, y, z, r] of list) { const d = Math.hypot(i - x, j - y, k - z) / r; if (d < 1) v = Math.max(v, 1 - d * d); }
-    rho[q] = v;
-  }
-  return rho;
-}
-
 /** Max and count of per-channel differences (RGB) of two RGBA images. */
-function compare(a, b) {
-  let max = 0, off = 0, at = -1;
-  for (let i = 0; i < a.length; i++) {
-    if ((i & 3) === 3) continue;
-    const d = Math.abs(a[i] - b[i]);
-    if (d) off++;
-    if (d > max) { max = d; at = i >> 2; }
-  }
-  return { max, off, at: at < 0 ? null : [at % W, H - 1 - Math.floor(at / W)] };
-}
+const compare = (a, b) => channelDiff(a, b, W, H);
+/** Keeps the images of a failed check in a new temporary folder (all of them in $CLOUDVIEW_SCENE_OUT when set). */
+const keep = imageKeeper('CLOUDVIEW_SCENE_OUT', 'cloudview-scene-', W, H);
 
 /** Mean of R + G + B over the 5 x 5 pixels around (x, y) (row from the top). */
 function brightness(data, [x, y]) {
@@ -80,27 +61,14 @@ function brightness(data, [x, y]) {
 }
 
 describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
-  let b, c, server, base, mod, page, pageState = null;
+  let env, b, c, mod, page, pageState = null;
   before(async () => {
-    b = await launch();
-    c = await core();
-    const { startServer } = await import(join(root, 'scripts', 'serve.mjs'));
-    server = await startServer(0, '127.0.0.1', join(root, 'dist'));
-    base = `http://127.0.0.1:${server.address().port}/`;
-    mod = {
-      texture: await import(join(root, 'dist', 'render', 'volume-texture.js')),
-      atlas: await import(join(root, 'dist', 'scene', 'atlas.js')),
-      instances: await import(join(root, 'dist', 'scene', 'instances.js')),
-      clouds: await import(join(root, 'dist', 'core', 'clouds.js')),
-      grid: await import(join(root, 'dist', 'formats', 'grid.js')),
-      png: await import(join(root, 'dist', 'cli', 'png.js')),
-    };
-    page = await scenePage(b, base, W, H);
+    ({ b, c, mod } = env = await startPhysical(['texture', 'atlas', 'instances', 'clouds', 'grid']));
+    page = await scenePage(b, env.base, W, H);
   });
   after(async () => {
     await page?.context().close();
-    await b?.close();
-    if (server) await new Promise((r) => server.close(r));
+    await env?.close();
   });
 
   /** A field shaded under `light`: texels, the atlas split into its clouds, and the whole-field atlas. */
@@ -118,19 +86,6 @@ describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
   const paramsFor = (light, extra = {}) => ({ slices: 120, lod: 0, jitter: 0.5, lightColor: [1, 1, 1], lightIntensity: 1,
     background: [0.02, 0.03, 0.05], medium: { light, sigmaT: SIGMA_T }, exposure: 1.5, impostors: false, ...extra });
   const sky = { up: [0, 0, 1], zenith: [0.2, 0.35, 0.7], horizon: [0.6, 0.7, 0.8], groundAlbedo: [0.3, 0.3, 0.26] };
-
-  /** Keeps the images of a failed check in a new temporary folder (all of them in $CLOUDVIEW_SCENE_OUT when set). */
-  function keep(t, name, images, failed) {
-    if (!failed && !process.env.CLOUDVIEW_SCENE_OUT) return;
-    const dir = process.env.CLOUDVIEW_SCENE_OUT || mkdtempSync(join(tmpdir(), 'cloudview-scene-'));
-    mkdirSync(dir, { recursive: true });
-    for (const [label, data] of Object.entries(images)) {
-      const rgb = new Uint8Array(W * H * 3);
-      for (let y = 0; y < H; y++) for (let x = 0; x < W; x++) for (let k = 0; k < 3; k++) rgb[3 * (y * W + x) + k] = data[4 * ((H - 1 - y) * W + x) + k];
-      writeFileSync(join(dir, `${name}.${label}.png`), mod.png.encodePng(W, H, rgb));
-    }
-    t.diagnostic(`images written to ${dir}`);
-  }
 
   // Three blobs high in a 48 x 40 x 32 box (voxel 2/48 = 0.0417; the ground is the box's bottom,
   // z = -0.667), at least one empty voxel apart: three clouds.
@@ -207,17 +162,7 @@ describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
   const rho1 = blobs(D1, [[15.5, 15.5, 15.5, 8]]);
 
   /** Mean brightness (R + G + B) of copy A's pixels: a disc of 12 pixels around its centre. */
-  function aBrightness(data, camera) {
-    const [cx, cy] = project(camera, [0, 0, 0], W, H);
-    let s = 0, n = 0;
-    for (let y = 0; y < H; y++) for (let x = 0; x < W; x++) {
-      if (Math.hypot(x - cx, y - cy) > 12) continue;
-      const o = 4 * ((H - 1 - y) * W + x);
-      s += data[o] + data[o + 1] + data[o + 2];
-      n++;
-    }
-    return s / n;
-  }
+  const aBrightness = (data, camera) => discBrightness(data, W, H, project(camera, [0, 0, 0], W, H), 12);
 
   test('(d) shadows across copies: B above A under a sun overhead darkens A; B aside or a tilted sun does not', async (t) => {
     const camera = { eye: [0, -4, 0], target: [0, 0, 0], up: [0, 0, 1], fovDeg: 45 };

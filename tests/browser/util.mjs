@@ -143,3 +143,54 @@ export async function setLightAndWait(page, light, waitReady) {
   await waitReady(page);
   return flag;
 }
+
+/** PSNR (dB, over 8-bit values) of two equally long arrays, with the largest |difference| and
+ * how many values differ. Infinity when they are equal. */
+export function psnr(a, b) {
+  let se = 0, max = 0, off = 0;
+  for (let i = 0; i < a.length; i++) {
+    const d = a[i] - b[i];
+    se += d * d;
+    if (Math.abs(d) > max) max = Math.abs(d);
+    if (d) off++;
+  }
+  const mse = se / a.length;
+  return { db: mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse), max, off };
+}
+
+/** WebGL pixels { w, h, data } (RGBA, bottom-up) as RGB rows from the top, like Core.render's
+ * and Core.renderPhysical's output. */
+export function flipToRgb(img) {
+  const out = new Uint8Array(img.w * img.h * 3);
+  for (let y = 0; y < img.h; y++) for (let x = 0; x < img.w; x++) {
+    const s = 4 * ((img.h - 1 - y) * img.w + x), d = 3 * (y * img.w + x);
+    out[d] = img.data[s]; out[d + 1] = img.data[s + 1]; out[d + 2] = img.data[s + 2];
+  }
+  return out;
+}
+
+/** Max and count of per-channel differences (RGB) of two w x h RGBA bottom-up images, and
+ * where the max is (column, row from the top; null when they are equal). */
+export function channelDiff(a, b, w, h) {
+  let max = 0, off = 0, at = -1;
+  for (let i = 0; i < a.length; i++) {
+    if ((i & 3) === 3) continue;
+    const d = Math.abs(a[i] - b[i]);
+    if (d) off++;
+    if (d > max) { max = d; at = i >> 2; }
+  }
+  return { max, off, at: at < 0 ? null : [at % w, h - 1 - Math.floor(at / w)] };
+}
+
+/** Mean of R + G + B over the pixels of a w x h RGBA bottom-up image within `radius` of
+ * (cx, cy) (row from the top). */
+export function discBrightness(data, w, h, [cx, cy], radius) {
+  let s = 0, n = 0;
+  for (let y = 0; y < h; y++) for (let x = 0; x < w; x++) {
+    if (Math.hypot(x - cx, y - cy) > radius) continue;
+    const o = 4 * ((h - 1 - y) * w + x);
+    s += data[o] + data[o + 1] + data[o + 2];
+    n++;
+  }
+  return s / n;
+}
