@@ -53,6 +53,9 @@ export interface SceneStats {
   impostors: number;
   /** Impostors captured during the last frame. */
   captured: number;
+  /** Impostors wanted but left for later frames (over maxCapturesPerFrame; marched this frame):
+   * the view draws again until none are, and is not ready before. */
+  deferred: number;
   atlas: [number, number, number];
   textureBytes: number;
 }
@@ -85,7 +88,7 @@ export class SceneRenderer {
   private freeLayers: number[] = [];
   private readonly canImpostors: boolean;
   options: ImpostorOptions = { ...IMPOSTOR_DEFAULTS };
-  stats: SceneStats = { instances: 0, impostors: 0, captured: 0, atlas: [0, 0, 0], textureBytes: 0 };
+  stats: SceneStats = { instances: 0, impostors: 0, captured: 0, deferred: 0, atlas: [0, 0, 0], textureBytes: 0 };
 
   constructor(private gl: WebGL2RenderingContext) {
     this.program = createProgram(gl, VERTEX_SHADER, SCENE_FRAGMENT_SHADER);
@@ -166,11 +169,12 @@ export class SceneRenderer {
     this.ensureImpostorLayers(wanted.filter((w) => w.impostor).length);
     // Capture the stale impostors (at most maxCapturesPerFrame; the rest are marched this frame).
     const toCapture: number[] = [];
+    let deferred = 0;
     wanted.forEach((w, i) => {
       if (!w.impostor) return;
       let v = this.views[i];
       if (!v || impostorStale(v, this.instances[i], camera, this.options)) {
-        if (toCapture.length >= this.options.maxCapturesPerFrame) return;
+        if (toCapture.length >= this.options.maxCapturesPerFrame) { deferred++; return; }
         v = { ...impostorBasis(this.instances[i], camera.eye, camera.up), layer: v?.layer ?? this.freeLayers.pop()! };
         this.views[i] = v;
         toCapture.push(i);
@@ -211,7 +215,7 @@ export class SceneRenderer {
     this.setGroundMapUniforms(p, groundMap);
     this.fullScreen();
     gl.uniform1i(p.uniform('uUseTiles'), 0);
-    this.stats = { instances: this.instances.length, impostors: layers, captured, atlas: [...this.atlas.dims],
+    this.stats = { instances: this.instances.length, impostors: layers, captured, deferred, atlas: [...this.atlas.dims],
       textureBytes: this.atlasTex.bytes + this.impostorLayers * IMPOSTOR_RES * IMPOSTOR_RES * 8 };
   }
 

@@ -538,9 +538,12 @@ export class CloudView extends EventTarget {
     return [0, 1, 2].map((a) => ((b[a] + b[a + 3] + 1) / 2) * k * h[a] - (up.dims[a] * h[a]) / 2) as [number, number, number];
   }
 
-  /** Whether the ground is drawn under the sky: the state's choice, else on for a sky of clouds. */
+  /** Whether the ground is drawn under the sky: the state's choice, else on for cloud water in a
+   * z-up grid (an atmospheric field: its box's bottom is the ground). A density field (the Disney
+   * cloud, any file whose units are unknown) has none by default: its box's bottom is the cloud's
+   * base, and its stray wisps would make a count of clouds call it a sky. */
   get groundShown(): boolean {
-    return this.scene.groundShown(this.state);
+    return this.state.ground ?? (this.info?.optics.optics === 'droplets' && this.state.up === 'z');
   }
 
   // --- drawing ----------------------------------------------------------------------------
@@ -554,6 +557,8 @@ export class CloudView extends EventTarget {
     if (this.disposed) return;
     if (this.controls?.update()) this.requestRedraw();
     this.draw({}, now);
+    // Far clouds' impostors still to capture (a few per frame): draw again until all are.
+    if (this.scene.deferredCaptures > 0) this.requestRedraw();
     this.maybeReady();
   }
 
@@ -650,7 +655,7 @@ export class CloudView extends EventTarget {
     // A path tracer batch in flight does not count: the still refines while the view is ready.
     const pending = this.worker.pendingCount - (this.still.inFlight ? 1 : 0);
     const ok = this.info !== null && this.shadedGeneration === this.generation && !this.scheduler.busy
-      && this.lastUpload !== null && !this.lastUpload.half && pending === 0;
+      && this.lastUpload !== null && !this.lastUpload.half && pending === 0 && this.scene.deferredCaptures === 0;
     this.setReady(ok);
   }
 

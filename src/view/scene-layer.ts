@@ -70,12 +70,6 @@ export class SceneLayer {
     return true;
   }
 
-  /** The ground is drawn by default under a sky of several clouds in a z-up (atmospheric) grid;
-   * not under one cloud, nor under a y-up production cloud whose stray wisps split off (the
-   * Disney cloud's box bottom is the cloud's base, not the ground). */
-  groundShown(s: ViewState): boolean {
-    return s.ground ?? (this.active && this.cloudCount >= 2 && s.up === 'z');
-  }
 
   draw(camera: Camera, params: SceneDrawParams, width: number, height: number): void {
     this.renderer?.draw(camera, params, width, height);
@@ -83,6 +77,11 @@ export class SceneLayer {
 
   get stats(): SceneStats | null {
     return this.active && this.renderer ? this.renderer.stats : null;
+  }
+
+  /** Impostors the last frame left for later frames (0 when not a scene). */
+  get deferredCaptures(): number {
+    return this.active && this.renderer ? this.renderer.stats.deferred : 0;
   }
 
   get textureBytes(): number {

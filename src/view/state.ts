@@ -60,9 +60,9 @@ export interface ViewState {
   /** Physical path: a horizon-to-zenith sky and a ground under the grid instead of a flat background. */
   sky: boolean;
   /** With the sky: a Lambertian ground at the bottom of the grid's box, lit by the light and the sky,
-   * with the clouds' shadows. null (the default): on for a sky of several clouds (the scene's
-   * split found two or more), off for one cloud (under the Disney cloud the box's bottom is the
-   * cloud's base, not the ground). */
+   * with the clouds' shadows. null (the default): on for cloud water (known units) in a z-up grid,
+   * off for a density field (under the Disney cloud the box's bottom is the cloud's base, not
+   * the ground; CloudView.groundShown). */
   ground: boolean | null;
   /** Physical models: draw the field as a scene of its separate clouds (src/scene: each cloud its
    * own box and atlas tile) — 'auto': when it has two or more; 'whole': one volume. */

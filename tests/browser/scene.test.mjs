@@ -31,8 +31,8 @@ import { test, describe, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { root } from '../helpers.mjs';
-import { waitReady } from './harness.mjs';
-import { skipNoChromium, channelDiff, discBrightness } from './util.mjs';
+import { waitReady, canvasPixels } from './harness.mjs';
+import { skipNoChromium, channelDiff, discBrightness, sameImage } from './util.mjs';
 import { scenePage, drawFrames, project } from './scene-page.mjs';
 import { startPhysical, blobs, imageKeeper } from './physical-page.mjs';
 
@@ -275,6 +275,28 @@ describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
       // The link the page would write for this state reads back the same copies.
       const { formatFragment, parseFragment } = await import(join(root, 'dist', 'view', 'state.js'));
       assert.deepEqual(parseFragment(formatFragment(got.state)).state.place, got.state.place, 'the link reads back the same copies');
+    } finally {
+      await p.context().close();
+    }
+  });
+
+  // SceneRenderer captures at most maxCapturesPerFrame impostors a frame and marches the rest:
+  // the page must keep drawing until none is left, and not say ready before (else the image
+  // on screen changes after ready, as the page's corrupt-file test once caught).
+  test('(g) the page is ready only when every far cloud\'s impostor is captured; the image is then stable', async (t) => {
+    const p = await b.page(W, H);
+    try {
+      await p.goto(b.base + '#src=sample:procedural&clouds=split&camera=0,-9,3&slices=40&jitter=0.5');
+      await waitReady(p);
+      const { IMPOSTOR_DEFAULTS } = await import(join(root, 'dist', 'scene', 'lod.js'));
+      const s = { scene: await p.evaluate(() => cloudview.view.stats.scene), max: IMPOSTOR_DEFAULTS.maxCapturesPerFrame };
+      t.diagnostic(`scene ${JSON.stringify(s.scene)}`);
+      assert.ok(s.scene.impostors > s.max, `${s.scene.impostors} impostors: more than one frame captures`);
+      assert.equal(s.scene.deferred, 0, 'ready with impostors still to capture');
+      const a = await canvasPixels(p);
+      await p.evaluate(() => cloudview.view.drawNow());
+      assert.ok(sameImage(await canvasPixels(p), a), 'a frame drawn after ready changed the image');
+      assert.deepEqual(p.errors, []);
     } finally {
       await p.context().close();
     }

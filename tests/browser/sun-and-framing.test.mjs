@@ -88,4 +88,24 @@ describe('the file sun, framing and optics in the page', { skip: skipNoChromium 
       'no transfer function with physical optics');
     await page.context().close();
   });
+
+  // CloudView.groundShown: the default follows what the field is, not how many pieces it splits
+  // into (the bundled Disney cloud is z-up and its stray wisps make it several clouds).
+  test('the ground by default: off under the bundled Disney cloud (density, z up), on under the LES (cloud water)', async () => {
+    let page = await b.page(400, 300);
+    await page.goto(b.base + '#slices=30&jitter=0.5');
+    await waitReady(page);
+    let g = await page.evaluate(() => ({ up: cloudview.view.state.up, optics: cloudview.view.info.optics.optics,
+      ground: cloudview.view.state.ground, shown: cloudview.view.groundShown }));
+    assert.deepEqual(g, { up: 'z', optics: 'density', ground: null, shown: false });
+    await page.context().close();
+    page = await openWith(rico);
+    assert.equal(await page.evaluate(() => cloudview.view.groundShown), true, 'cloud water in a z-up grid stands on the ground');
+    await page.evaluate(() => cloudview.view.setState({ ground: false }));
+    assert.equal(await page.evaluate(() => cloudview.view.groundShown), false, 'ground=0 turns it off');
+    await page.context().close();
+    page = await openWith(rico, 'slices=30&jitter=0.5&ground=0');
+    assert.equal(await page.evaluate(() => cloudview.view.groundShown), false, 'a link\'s ground=0 holds for the new file');
+    await page.context().close();
+  });
 });
