@@ -57,6 +57,8 @@ export interface SceneStats {
    * the view draws again until none are, and is not ready before. */
   deferred: number;
   atlas: [number, number, number];
+  /** Shadings in the atlas: the field's, and one per turn of the copies (Atlas.turns). */
+  shadings: number;
   textureBytes: number;
 }
 
@@ -88,7 +90,7 @@ export class SceneRenderer {
   private freeLayers: number[] = [];
   private readonly canImpostors: boolean;
   options: ImpostorOptions = { ...IMPOSTOR_DEFAULTS };
-  stats: SceneStats = { instances: 0, impostors: 0, captured: 0, deferred: 0, atlas: [0, 0, 0], textureBytes: 0 };
+  stats: SceneStats = { instances: 0, impostors: 0, captured: 0, deferred: 0, atlas: [0, 0, 0], shadings: 0, textureBytes: 0 };
 
   constructor(private gl: WebGL2RenderingContext) {
     this.program = createProgram(gl, VERTEX_SHADER, SCENE_FRAGMENT_SHADER);
@@ -104,20 +106,21 @@ export class SceneRenderer {
     return this.gl.getParameter(this.gl.MAX_3D_TEXTURE_SIZE) as number;
   }
 
-  /** Uploads an atlas of the field's clouds (dims, spacing: the field's) and places its copies. */
-  setScene(atlas: Atlas, dims: [number, number, number], spacing: Spacing | undefined, placements: readonly Placement[]): void {
+  /** Uploads an atlas of the field's clouds (dims, spacing: the field's) and places its copies
+   * (up: the axis they turn about). */
+  setScene(atlas: Atlas, dims: [number, number, number], spacing: Spacing | undefined, placements: readonly Placement[], up: 'y' | 'z' = 'z'): void {
     this.atlas = atlas;
     this.dims = dims;
     this.spacing = spacing;
     this.atlasTex = uploadVolume(this.gl, this.atlasTex, atlas.dims, atlas.texels);
     if (atlas.flashT) this.flashTex = uploadRGBA16F(this.gl, this.flashTex, atlas.dims, atlas.flashT);
-    this.setPlacements(placements);
+    this.setPlacements(placements, up);
   }
 
   /** New placements of the same atlas (no upload). */
-  setPlacements(placements: readonly Placement[]): void {
+  setPlacements(placements: readonly Placement[], up: 'y' | 'z' = 'z'): void {
     if (!this.atlas) return;
-    this.instances = sceneInstances(this.atlas, this.dims, this.spacing, placements);
+    this.instances = sceneInstances(this.atlas, this.dims, this.spacing, placements, up);
     this.instancesVersion++;
     this.occludersKey = '';
     this.resetImpostors();
@@ -215,7 +218,7 @@ export class SceneRenderer {
     this.setGroundMapUniforms(p, groundMap);
     this.fullScreen();
     gl.uniform1i(p.uniform('uUseTiles'), 0);
-    this.stats = { instances: this.instances.length, impostors: layers, captured, deferred, atlas: [...this.atlas.dims],
+    this.stats = { instances: this.instances.length, impostors: layers, captured, deferred, atlas: [...this.atlas.dims], shadings: this.atlas.turns?.length ?? 1,
       textureBytes: this.atlasTex.bytes + this.impostorLayers * IMPOSTOR_RES * IMPOSTOR_RES * 8 };
   }
 

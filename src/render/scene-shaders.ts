@@ -115,18 +115,19 @@ vec2 slab(vec3 o, vec3 d, vec3 lo, vec3 hi) {
   return vec2(max(max(tl.x, tl.y), max(tl.z, 0.0)), min(min(th.x, th.y), th.z));
 }
 
-// World point or direction in instance i's atlas voxels.
-vec3 atlasPoint(int i, vec3 x) {
-  vec4 a = row(i, 2), b = row(i, 3), c = row(i, 4);
-  return vec3(dot(a.xyz, x) + a.w, dot(b.xyz, x) + b.w, dot(c.xyz, x) + c.w);
-}
-vec3 atlasDir(int i, vec3 d) {
-  return vec3(dot(row(i, 2).xyz, d), dot(row(i, 3).xyz, d), dot(row(i, 4).xyz, d));
-}
-
-// The span of the ray o + t d in instance i's world box.
+// The span of the ray o + t d in instance i's world box (a bound of its placed box).
 vec2 worldSpan(int i, vec3 o, vec3 d) {
   return slab(o, d, uBoxMin[i].xyz, uBoxMax[i].xyz);
+}
+
+// The span of the ray o + t d in instance i's placed box, found in atlas voxels (the map is
+// affine, so t carries over; a turned copy's box is not axis-aligned in the world): the ray's
+// origin a and direction ad there, and the span.
+vec2 atlasSpan(int i, vec3 o, vec3 d, out vec3 a, out vec3 ad) {
+  vec4 r0 = row(i, 2), r1 = row(i, 3), r2 = row(i, 4);
+  a = vec3(dot(r0.xyz, o) + r0.w, dot(r1.xyz, o) + r1.w, dot(r2.xyz, o) + r2.w);
+  ad = vec3(dot(r0.xyz, d), dot(r1.xyz, d), dot(r2.xyz, d));
+  return slab(a, ad, row(i, 13).xyz, row(i, 14).xyz);
 }
 
 // The direction toward the light from x (a point light: up to it, at t = 1), and how far.
@@ -139,7 +140,10 @@ float lightReach() { return uPointLight ? 1.0 : 1e30; }
 float throughInstance(int i, vec3 x, vec3 L) {
   vec2 s = worldSpan(i, x, L);
   if (s.y < s.x || s.x > lightReach()) return 1.0;
-  vec3 e = clamp(atlasPoint(i, x + s.x * L), row(i, 5).xyz, row(i, 6).xyz);
+  vec3 a, ad;
+  s = atlasSpan(i, x, L, a, ad);
+  if (s.y < s.x || s.x > lightReach()) return 1.0;
+  vec3 e = clamp(a + s.x * ad, row(i, 5).xyz, row(i, 6).xyz);
   return clamp(textureLod(uAtlas, e * uAtlasInv, 0.0).g, 0.0, 1.0);
 }
 
@@ -207,7 +211,10 @@ void collectOne(int id, vec3 dir) {
     if (tp > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) addImpostor(tp, vec3(uv, layer));
     return;
   }
-  addHit(id, atlasPoint(id, uEye), atlasDir(id, dir), s);
+  vec3 a, ad;
+  s = atlasSpan(id, uEye, dir, a, ad);
+  if (s.y < s.x) return;
+  addHit(id, a, ad, s);
 }
 
 void collect(vec3 dir) {

@@ -29,7 +29,13 @@ export interface Atlas {
   dims: Vec3i;
   /** Half-float bits in the field's layout: 2 per voxel, or 6 with the multiple-scattering volume. */
   texels: Uint16Array;
+  /** The clouds' tiles, once per shading (variant): tiles[v * clouds + c] is cloud c as shading
+   * v lit it. */
   tiles: Tile[];
+  /** Tiles per variant (the clouds); absent: all the tiles (one variant). */
+  clouds?: number;
+  /** The turn (degrees, src/scene/placement.ts) each variant was shaded for: [0, ...]; absent: [0]. */
+  turns?: number[];
   /** The flashes' T (src/scene/flashes.ts) in the atlas's layout, four half floats per voxel. */
   flashT?: Uint16Array;
 }
@@ -96,29 +102,44 @@ function shelves(sizes: readonly Vec3i[], order: readonly number[], width: numbe
   return { dims: [usedX, usedY, z + layerD], offsets };
 }
 
+/** More shadings of the same field for turned copies: texels in the field's layout, shaded
+ * with the light as each turn sees it (placement.ts lightForTurn). */
+export interface TurnedShadings {
+  turns: number[];
+  texels: Uint16Array[];
+}
+
 /**
  * Copies the clouds out of a field's shaded texels into an atlas. clouds: each cloud's label
  * and bounds; labels: the field's labels (one per voxel, x fastest), or null when the one cloud
  * is the whole field (label 0, nothing masked). A voxel of the block that belongs to another
  * cloud gets density 0; its T (and multiple-scattering values) are kept, as trilinear sampling
- * at the cloud's edge reads them.
+ * at the cloud's edge reads them. turned: the same clouds again from each turn's shading.
  */
 export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, number],
-  clouds: readonly { label: number; bounds: Bounds }[], labels: Uint32Array | null, maxSide: number, flashT?: Uint16Array): Atlas {
+  clouds: readonly { label: number; bounds: Bounds }[], labels: Uint32Array | null, maxSide: number, flashT?: Uint16Array,
+  turned?: TurnedShadings): Atlas {
   const [nx, ny, nz] = dims, n = nx * ny * nz;
   const channels = texels.length === 6 * n ? 6 : texels.length === 2 * n ? 2 : 0;
   if (!channels) throw new Error(`atlas: ${texels.length} texel values for ${nx}x${ny}x${nz} voxels (2 or 6 per voxel expected)`);
   if (labels && labels.length !== n) throw new Error(`atlas: ${labels.length} labels for ${n} voxels`);
   if (flashT && flashT.length !== 4 * n) throw new Error(`atlas: ${flashT.length} flash values for ${n} voxels (4 per voxel)`);
+  const sources = [texels, ...(turned?.texels ?? [])];
+  if (turned && turned.turns.length !== turned.texels.length) throw new Error(`atlas: ${turned.turns.length} turns for ${turned.texels.length} shadings`);
+  sources.forEach((src, v) => {
+    if (src.length !== texels.length) throw new Error(`atlas: turn ${turned!.turns[v - 1]}'s shading has ${src.length} texel values, the field's ${texels.length}`);
+  });
   const blocks = clouds.map((c) => tileBlock(c.bounds, dims));
   const slots = blocks.map((b) => b.size.map((v) => v + (v & 1)) as Vec3i);
-  const { dims: ad, offsets } = packBoxes(slots, maxSide);
+  const { dims: ad, offsets } = packBoxes(sources.flatMap(() => slots), maxSide);
   const an = ad[0] * ad[1] * ad[2];
   if (an > ATLAS_MAX_VOXELS) throw new Error(`atlas: ${ad.join('x')} voxels exceed ${ATLAS_MAX_VOXELS}`);
   const out = new Uint16Array(channels * an);
   const flashOut = flashT ? new Uint16Array(4 * an) : undefined;
-  const tiles: Tile[] = clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start, size: blocks[t].size, offset: offsets[t], slot: slots[t] }));
-  for (const tile of tiles) {
+  const tiles: Tile[] = sources.flatMap((_, v) => clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start,
+    size: blocks[t].size, offset: offsets[v * clouds.length + t], slot: slots[t] })));
+  tiles.forEach((tile, ti) => {
+    const texels = sources[Math.floor(ti / Math.max(1, clouds.length))];
     const [sx, sy, sz] = tile.size, [ox, oy, oz] = tile.offset, [x0, y0, z0] = tile.start;
     for (let k = 0; k < tile.slot[2]; k++) {
       for (let j = 0; j < tile.slot[1]; j++) {
@@ -134,6 +155,7 @@ export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, 
         }
       }
     }
-  }
-  return { dims: ad, texels: out, tiles, ...(flashOut ? { flashT: flashOut } : {}) };
+  });
+  return { dims: ad, texels: out, tiles, ...(flashOut ? { flashT: flashOut } : {}),
+    ...(turned?.turns.length ? { clouds: clouds.length, turns: [0, ...turned.turns] } : {}) };
 }

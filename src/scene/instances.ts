@@ -4,7 +4,7 @@
 import type { Light, Spacing } from '../core/scene.js';
 import { boxHalf, voxelSizes, type Vec3 } from '../core/voxel-size.js';
 import type { Atlas } from './atlas.js';
-import { IDENTITY, type Placement } from './placement.js';
+import { IDENTITY, turnMatrix, turnOf, type Placement } from './placement.js';
 
 export interface Instance {
   /** Index into atlas.tiles. */
@@ -14,7 +14,13 @@ export interface Instance {
   group: number;
   translate: Vec3;
   scale: number;
-  /** World box of the cloud as the renderer marches it (tight bounds grown by half a voxel). */
+  /** The copy's turn as a rotation (row-major, world = translate + scale R local). */
+  rotation: number[];
+  /** The cloud's box as the renderer marches it (tight bounds grown by half a voxel), in the
+   * field's frame (untransformed world units). */
+  localMin: Vec3;
+  localMax: Vec3;
+  /** World box: that box placed (for a turned copy, the axis-aligned box around it). */
   min: Vec3;
   max: Vec3;
   centre: Vec3;
@@ -26,31 +32,53 @@ export interface Instance {
  * texture read each). */
 export const MAX_OCCLUDERS = 4;
 /** RGBA32F texels per instance row of the table. */
-export const TABLE_TEXELS = 13;
+export const TABLE_TEXELS = 15;
 /** Most instances the scene shader reads: their boxes fill a uniform block of 16 KiB, the
  * least WebGL2 guarantees (MAX_UNIFORM_BLOCK_SIZE). */
 export const MAX_INSTANCES = 512;
 
+/** The marching box of a tile in the field's frame (world units, before placing). */
+function localBox(tile: Atlas['tiles'][number], dims: readonly [number, number, number], h: Vec3, half: Vec3): { lo: Vec3; hi: Vec3 } {
+  const lo = [0, 0, 0] as Vec3, hi = [0, 0, 0] as Vec3;
+  for (let a = 0; a < 3; a++) {
+    lo[a] = Math.max(0, tile.bounds[a] - 0.5) * h[a] - half[a];
+    hi[a] = Math.min(dims[a], tile.bounds[a + 3] + 1.5) * h[a] - half[a];
+  }
+  return { lo, hi };
+}
+
+/** A field-frame point placed: translate + scale R x. */
+function place(p: Placement, r: readonly number[], x: Vec3): Vec3 {
+  return [0, 1, 2].map((a) => p.translate[a] + p.scale * (r[3 * a] * x[0] + r[3 * a + 1] * x[1] + r[3 * a + 2] * x[2])) as Vec3;
+}
+
+/** Every cloud of the atlas in every copy. A turned copy's clouds are the tiles of the atlas's
+ * variant shaded for its turn (Atlas.turns); a turn the atlas has no shading for (a re-shade
+ * still on its way) uses the field's. up: the axis copies turn about. */
 export function sceneInstances(atlas: Atlas, dims: readonly [number, number, number], spacing: Spacing | undefined,
-  placements: readonly Placement[]): Instance[] {
+  placements: readonly Placement[], up: 'y' | 'z' = 'z'): Instance[] {
   const h = voxelSizes(dims, spacing), half = boxHalf(dims, spacing);
   const copies = placements.length ? placements : [IDENTITY];
-  if (copies.length * atlas.tiles.length > MAX_INSTANCES) {
-    throw new Error(`scene: ${atlas.tiles.length} clouds x ${copies.length} copies = ${copies.length * atlas.tiles.length} instances, at most ${MAX_INSTANCES}`);
+  const clouds = atlas.clouds ?? atlas.tiles.length, turns = atlas.turns ?? [0];
+  if (copies.length * clouds > MAX_INSTANCES) {
+    throw new Error(`scene: ${clouds} clouds x ${copies.length} copies = ${copies.length * clouds} instances, at most ${MAX_INSTANCES}`);
   }
   const out: Instance[] = [];
   copies.forEach((p, group) => {
-    atlas.tiles.forEach((tile, t) => {
-      const min = [0, 0, 0] as Vec3, max = [0, 0, 0] as Vec3;
-      for (let a = 0; a < 3; a++) {
-        const lo = Math.max(0, tile.bounds[a] - 0.5), hi = Math.min(dims[a], tile.bounds[a + 3] + 1.5);
-        min[a] = p.translate[a] + p.scale * (lo * h[a] - half[a]);
-        max[a] = p.translate[a] + p.scale * (hi * h[a] - half[a]);
+    const rotation = turnMatrix(turnOf(p), up);
+    const variant = Math.max(0, turns.indexOf(turnOf(p)));
+    for (let c = 0; c < clouds; c++) {
+      const t = variant * clouds + c;
+      const { lo, hi } = localBox(atlas.tiles[t], dims, h, half);
+      const min = [Infinity, Infinity, Infinity] as Vec3, max = [-Infinity, -Infinity, -Infinity] as Vec3;
+      for (let k = 0; k < 8; k++) {
+        const w = place(p, rotation, [k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]]);
+        for (let a = 0; a < 3; a++) { min[a] = Math.min(min[a], w[a]); max[a] = Math.max(max[a], w[a]); }
       }
-      const centre: Vec3 = [(min[0] + max[0]) / 2, (min[1] + max[1]) / 2, (min[2] + max[2]) / 2];
-      const radius = Math.hypot(max[0] - min[0], max[1] - min[1], max[2] - min[2]) / 2;
-      out.push({ tile: t, group, translate: [...p.translate], scale: p.scale, min, max, centre, radius });
-    });
+      const centre = place(p, rotation, [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2]);
+      const radius = (p.scale * Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2])) / 2;
+      out.push({ tile: t, group, translate: [...p.translate], scale: p.scale, rotation, localMin: lo, localMax: hi, min, max, centre, radius });
+    }
   });
   return out;
 }
@@ -100,8 +128,10 @@ export interface InstanceDraw {
  * world to atlas voxels (xyz | w), 5 the tile's clamp in atlas voxels (min | extinction
  * multiplier 1 / scale), 6 (max | impostor layer or -1), 7 four occluder indices (-1: none),
  * 8 the impostor's centre | radius, 9 its normal, 10 right, 11 up, 12 the half-resolution
- * level's clamp max (its min is texel 5's + 0.5) | the level to sample. The map is axis-aligned
- * (translation and scale), so the world box's span along a ray is the atlas box's.
+ * level's clamp max (its min is texel 5's + 0.5) | the level to sample, 13-14 the marching box
+ * in atlas voxels (min | 0, max | 0). The map is affine, so a ray keeps its parameter t through
+ * it: the span of a ray in the atlas box is its span in the placed (turned) box, while the world
+ * box (texels 0-1, the uniform block) only bounds it.
  */
 export function instanceTable(instances: readonly Instance[], atlas: Atlas, dims: readonly [number, number, number],
   spacing: Spacing | undefined, occluders: readonly number[][], draws?: readonly InstanceDraw[]): Float32Array {
@@ -112,13 +142,21 @@ export function instanceTable(instances: readonly Instance[], atlas: Atlas, dims
     const row = out.subarray(r * TABLE_TEXELS * 4, (r + 1) * TABLE_TEXELS * 4);
     const d = draws?.[r];
     row.set([...inst.min, inst.group, ...inst.max, d?.stepScale ?? 1], 0);
+    const rot = inst.rotation;
     for (let a = 0; a < 3; a++) {
-      // atlas voxel = (x - t) / (s h) + half / h - start + offset
+      // atlas voxel = (R^T (x - t))_a / (s h_a) + half_a / h_a - start_a + offset_a; R^T's row a is R's column a.
       const k = 1 / (inst.scale * h[a]);
-      row[8 + 4 * a + a] = k;
-      row[8 + 4 * a + 3] = -inst.translate[a] * k + half[a] / h[a] - tile.start[a] + tile.offset[a];
+      let rt = 0;
+      for (let b = 0; b < 3; b++) {
+        row[8 + 4 * a + b] = rot[3 * b + a] * k;
+        rt += rot[3 * b + a] * inst.translate[b];
+      }
+      const shift = half[a] / h[a] - tile.start[a] + tile.offset[a];
+      row[8 + 4 * a + 3] = -rt * k + shift;
       row[20 + a] = tile.offset[a] + 0.5;
       row[24 + a] = tile.offset[a] + tile.size[a] - 0.5;
+      row[52 + a] = inst.localMin[a] / h[a] + shift;
+      row[56 + a] = inst.localMax[a] / h[a] + shift;
     }
     row[23] = 1 / inst.scale;
     // Level 1's texel centres in the slot (even offset and size): offset + 1 .. offset + slot - 1.

@@ -30,12 +30,13 @@ import { Player } from './player.js';
 import { GpuShading } from './gpu-shading.js';
 import { emptyStats, recordFrame, type ViewStats } from './frame-stats.js';
 import { followingExposure, skyFor } from './lighting.js';
-import { shadeKey, shadeParams } from './shade-request.js';
+import { sceneTurns, shadeKey, shadeParams } from './shade-request.js';
 import { firstCamera } from './first-camera.js';
 import { groundFraction } from '../render/picking.js';
 import { SceneLayer } from './scene-layer.js';
 import type { ImpostorOptions } from '../scene/lod.js';
 import type { ShadedClouds } from './protocol.js';
+import type { TurnedShadings } from '../scene/atlas.js';
 
 export type Controls = 'none' | 'minimal' | 'full';
 
@@ -91,7 +92,7 @@ export class CloudView extends EventTarget {
   private generation = 0;
   private shadedGeneration = -1;
   private lastUpload: { dims: [number, number, number]; spacing: [number, number, number]; texels: Uint8Array | Uint16Array;
-    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean; clouds?: ShadedClouds; flashT?: Uint16Array } | null = null;
+    half: boolean; model: ViewState['model']; sigmaT: number; light: Light; gpu: boolean; clouds?: ShadedClouds; flashT?: Uint16Array; turned?: TurnedShadings } | null = null;
   /** The scene of clouds (scene-layer.ts): draws the upload instead of the renderer while active. */
   private scene: SceneLayer;
   /** The upload the single-volume renderer holds. */
@@ -110,6 +111,8 @@ export class CloudView extends EventTarget {
   private lost = false;
   private dragging = false;
   private controls: OrbitControls | null = null;
+  /** Impostors the last frame drawn left for later frames (SceneStats.deferred; 0 unless it drew the scene). */
+  private deferredCaptures = 0;
   private background: Vec3;
   private backgroundRadiance: Vec3;
   private fetchLimit: number;
@@ -435,7 +438,8 @@ export class CloudView extends EventTarget {
         ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
           : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}),
         ...(SceneLayer.wantsClouds(this.state) && !this.gpuShading.wanted(this.state.model) ? { clouds: true } : {}),
-        ...(this.state.flashes.length && this.state.model !== 'thesis' ? { flashes: this.state.flashes } : {}) });
+        ...(this.state.flashes.length && this.state.model !== 'thesis' ? { flashes: this.state.flashes } : {}),
+        ...(sceneTurns(this.state).length && !this.gpuShading.wanted(this.state.model) ? { turns: sceneTurns(this.state) } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;
@@ -452,7 +456,7 @@ export class CloudView extends EventTarget {
       }
       this.stats.shadeGpu = gpuMs !== null;
       this.lastUpload = { dims: reply.dims, spacing: reply.spacing, texels: reply.texels, half: reply.half, model: reply.model, sigmaT: reply.sigmaT, light: reply.light, gpu: gpuMs !== null,
-        ...(reply.clouds ? { clouds: reply.clouds } : {}), ...(reply.flashT ? { flashT: reply.flashT } : {}) };
+        ...(reply.clouds ? { clouds: reply.clouds } : {}), ...(reply.flashT ? { flashT: reply.flashT } : {}), ...(reply.turned ? { turned: reply.turned } : {}) };
       // Following the file's sun: the state shows the light of the step on screen (no re-shade).
       if (this.state.lightAuto && JSON.stringify(this.state.light) !== JSON.stringify(reply.light)) {
         this.state.light = reply.light;
@@ -558,7 +562,7 @@ export class CloudView extends EventTarget {
     if (this.controls?.update()) this.requestRedraw();
     this.draw({}, now);
     // Far clouds' impostors still to capture (a few per frame): draw again until all are.
-    if (this.scene.deferredCaptures > 0) this.requestRedraw();
+    if (this.deferredCaptures > 0) this.requestRedraw();
     this.maybeReady();
   }
 
@@ -601,6 +605,7 @@ export class CloudView extends EventTarget {
     if (frameTime === undefined) this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, new Uint8Array(4));
     else this.timer.end(frameTime);
     const ms = performance.now() - t0;
+    this.deferredCaptures = !still && this.scene.active && medium ? this.scene.deferredCaptures : 0;
     this.stats.scene = this.scene.stats;
     recordFrame(this.stats, this.timer, frameTime ?? performance.now(), choice, this.scene.active ? this.scene.textureBytes : this.renderer.textureBytes, this.lastUpload?.dims ?? null);
     this.emit('frame', { ms: this.stats.frameMs, source: this.stats.frameSource, slices: choice.slices, lod: choice.lod });
@@ -655,7 +660,10 @@ export class CloudView extends EventTarget {
     // A path tracer batch in flight does not count: the still refines while the view is ready.
     const pending = this.worker.pendingCount - (this.still.inFlight ? 1 : 0);
     const ok = this.info !== null && this.shadedGeneration === this.generation && !this.scheduler.busy
-      && this.lastUpload !== null && !this.lastUpload.half && pending === 0 && this.scene.deferredCaptures === 0;
+      && this.lastUpload !== null && !this.lastUpload.half && pending === 0
+      // Becoming ready waits for the far clouds' impostors (the image is then final); once ready,
+      // a camera move that makes some stale does not clear it (nothing is re-shaded).
+      && (this.isReady || this.deferredCaptures === 0);
     this.setReady(ok);
   }
 

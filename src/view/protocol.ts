@@ -6,6 +6,7 @@ import type { Model } from './state.js';
 import type { OpticsInfo, OpticsOptions } from '../optics/optics.js';
 import type { SunChoice } from '../sky/sun-light.js';
 import type { Flash } from '../scene/flashes.js';
+import type { TurnedShadings } from '../scene/atlas.js';
 
 /** A file of a dropped folder, with its path inside the folder ("cloud.zarr/QCLOUD/.zarray"). */
 export interface FolderFile { path: string; file: File }
@@ -55,7 +56,10 @@ export type ToWorker =
       /** Physical models: also label the field's separate clouds (the scene, src/scene). */
       clouds?: boolean;
       /** Physical models: point lights besides the main one, each shaded into its own T. */
-      flashes?: Flash[] }
+      flashes?: Flash[];
+      /** Physical models: the scene's turned copies (degrees about `up`, src/scene/placement.ts):
+       * the field shaded once more per turn, with the light as that turn sees it. */
+      turns?: number[] }
   /** One batch of the progressive path-traced still: one sample per pixel of some rows (as
    * many as take about PATHTRACE_BATCH_MS), added to the worker's running sums. A new `key`
    * (any change of field, light, medium, camera or size) starts the sums afresh. The field,
@@ -141,6 +145,8 @@ export type FromWorker =
       clouds?: ShadedClouds;
       /** With `flashes`: their transmittances, four half floats per voxel (flash 0, 1, 2, then 1). */
       flashT?: Uint16Array;
+      /** With `turns`: the field shaded for each turn, texels in the layout of `texels`. */
+      turned?: TurnedShadings;
       /** Reading the step (0 when it was already in memory), ms. */
       readMs: number;
       /** The step's values (min, max, histogram, ...). */

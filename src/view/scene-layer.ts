@@ -3,7 +3,7 @@
 // GPU sweep) and the field splits into two or more clouds (clouds 'auto'; 'split' also for one)
 // or copies are placed; otherwise the single-volume renderer draws it, as before.
 import { SceneRenderer, type SceneDrawParams } from '../render/scene-renderer.js';
-import { buildAtlas } from '../scene/atlas.js';
+import { buildAtlas, type TurnedShadings } from '../scene/atlas.js';
 import { voxelBounds } from '../formats/grid.js';
 import type { Camera } from '../render/camera.js';
 import type { ShadedClouds } from './protocol.js';
@@ -19,6 +19,7 @@ export interface SceneUpload {
   gpu: boolean;
   clouds?: ShadedClouds;
   flashT?: Uint16Array;
+  turned?: TurnedShadings;
 }
 
 export class SceneLayer {
@@ -59,13 +60,13 @@ export class SceneLayer {
       const clouds = useSplit ? upload.clouds!.list : [];
       const whole = useSplit ? null : voxelBounds(texels.subarray(0, 2 * n), upload.dims, 2, 'nonzero');
       const atlas = buildAtlas(texels, upload.dims, useSplit ? clouds : whole ? [{ label: 0, bounds: whole }] : [],
-        useSplit ? upload.clouds!.labels : null, this.renderer.maxTextureSide, upload.flashT);
-      this.renderer.setScene(atlas, upload.dims, upload.spacing, s.place);
+        useSplit ? upload.clouds!.labels : null, this.renderer.maxTextureSide, upload.flashT, upload.turned);
+      this.renderer.setScene(atlas, upload.dims, upload.spacing, s.place, s.up);
       this.built = { upload, split: useSplit };
-      this.placeKey = JSON.stringify(s.place);
-    } else if (JSON.stringify(s.place) !== this.placeKey) {
-      this.renderer!.setPlacements(s.place);
-      this.placeKey = JSON.stringify(s.place);
+      this.placeKey = JSON.stringify([s.place, s.up]);
+    } else if (JSON.stringify([s.place, s.up]) !== this.placeKey) {
+      this.renderer!.setPlacements(s.place, s.up);
+      this.placeKey = JSON.stringify([s.place, s.up]);
     }
     return true;
   }

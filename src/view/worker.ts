@@ -18,6 +18,8 @@ import { checkSelection, chooseSelection, openSource, readField, type Field } fr
 import { StepCache, aheadSteps, stepKey } from './step-cache.js';
 import { FILE_SUN, type FromWorker, type ShadedClouds, type StepInfo, type ToWorker } from './protocol.js';
 import { labelClouds, type CloudExports } from '../core/clouds.js';
+import type { TurnedShadings } from '../scene/atlas.js';
+import { lightForTurn } from '../scene/placement.js';
 import type { Light, Medium, RenderView } from '../core/scene.js';
 import { defaultSun, enuToWorld, fileSuns, type SunChoice } from '../sky/sun-light.js';
 
@@ -55,7 +57,7 @@ function lightFor(m: Pick<ShadeMsg, 'light' | 'up'>, time: number): Light {
 }
 
 interface Shaded { dims: [number, number, number]; spacing: [number, number, number]; texels: Texels; ms: number; density?: Float32Array;
-  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light; clouds?: ShadedClouds; flashT?: Uint16Array }
+  replaced: number; model: ShadeMsg['model']; step: StepInfo; sigmaT: number; light: Light; clouds?: ShadedClouds; flashT?: Uint16Array; turned?: TurnedShadings }
 const steps = new StepCache<Shaded>();
 
 const post = (m: FromWorker, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
@@ -104,7 +106,7 @@ function need(): Dataset {
 /** Everything but (selection, time) that a shaded step depends on. */
 function contextOf(m: ShadeMsg): string {
   return JSON.stringify([generation, formatTransfer(m.tf), m.light, m.model, m.model === 'thesis' ? 0 : m.sigmaT, m.optics, m.extinction,
-    m.model === 'thesis' || m.model === 'thesis-physical' ? m.order : '', m.up, m.zscale, m.multiscatter ?? null, m.flashes ?? []]);
+    m.model === 'thesis' || m.model === 'thesis-physical' ? m.order : '', m.up, m.zscale, m.multiscatter ?? null, m.flashes ?? [], m.turns ?? []]);
 }
 
 /** A field read with some optics (the optics decide its values: densities or extinction). */
@@ -170,13 +172,26 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
   if (m.gpu && m.model === 'physical' && !half && light.kind === 'directional') {
     return { dims, spacing, texels: new Uint16Array(0), density: copy, ms: 0, replaced, model: m.model, step: field.info, sigmaT, light };
   }
-  const r = shadeModel(c, m.model, copy, dims, light, { order: m.order, sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
-  // ms 'volume': the multiple-scattering volume, computed with the light (wasm/multiscatter.c).
-  const msv = m.multiscatter && m.model !== 'thesis'
-    ? c.shadeMultiscatter(copy, r.transmittance, dims, light, sigmaT, m.multiscatter.albedo, m.multiscatter.g, { spacing })
-    : null;
-  const texels = m.model === 'thesis' ? packRG8(copy, r.intensity!)
-    : msv ? packRG16FWithVolume(copy, r.transmittance, msv.multiscatter) : packRG16F(copy, r.transmittance);
+  /** The field shaded under one light: texels, and the ms it took. */
+  const shadeUnder = (l: Light): { texels: Uint8Array | Uint16Array; ms: number } => {
+    const r = shadeModel(c, m.model, copy, dims, l, { order: m.order, sigmaT, stepH: 0.5, bricks: cache[bricksKey], spacing });
+    // ms 'volume': the multiple-scattering volume, computed with the light (wasm/multiscatter.c).
+    const msv = m.multiscatter && m.model !== 'thesis'
+      ? c.shadeMultiscatter(copy, r.transmittance, dims, l, sigmaT, m.multiscatter.albedo, m.multiscatter.g, { spacing })
+      : null;
+    const texels = m.model === 'thesis' ? packRG8(copy, r.intensity!)
+      : msv ? packRG16FWithVolume(copy, r.transmittance, msv.multiscatter) : packRG16F(copy, r.transmittance);
+    return { texels, ms: r.ms + (msv?.ms ?? 0) };
+  };
+  const main = shadeUnder(light);
+  const texels = main.texels;
+  // Turned copies of the scene: the field again under the light as each turn sees it.
+  let turned: TurnedShadings | undefined, turnMs = 0;
+  if (m.turns?.length && m.model !== 'thesis') {
+    const shadings = m.turns.map((deg) => shadeUnder(lightForTurn(light, deg, m.up)));
+    turnMs = shadings.reduce((sum, x) => sum + x.ms, 0);
+    turned = { turns: [...m.turns], texels: shadings.map((x) => x.texels as Uint16Array) };
+  }
   // The scene's clouds: connected components of the non-empty voxels (wasm/clouds.c).
   const clouds = m.clouds && m.model !== 'thesis' ? cloudsOf(c.exports as unknown as CloudExports, copy, dims) : undefined;
   // Flashes: each point light's own T, by the same model (four half floats per voxel).
@@ -189,8 +204,14 @@ async function shadeField(field: NonNullable<typeof current>, m: ShadeMsg, half:
     });
     flashT = packFlashT(ts, copy.length);
   }
-  return { dims, spacing, texels, ms: r.ms + (msv?.ms ?? 0) + flashMs, replaced, model: m.model, step: field.info, sigmaT, light,
-    ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}) };
+  return { dims, spacing, texels, ms: main.ms + turnMs + flashMs, replaced, model: m.model, step: field.info, sigmaT, light,
+    ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}), ...(turned ? { turned } : {}) };
+}
+
+/** What a shaded step holds in the cache (bytes). */
+function shadedBytes(s: Shaded): number {
+  return s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0) + (s.flashT?.byteLength ?? 0)
+    + (s.turned?.texels.reduce((sum, t) => sum + t.byteLength, 0) ?? 0);
 }
 
 function cloudsOf(x: CloudExports, density: Float32Array, dims: [number, number, number]): ShadedClouds {
@@ -205,12 +226,14 @@ function reply(m: ShadeMsg, s: Shaded, half: boolean, cached: boolean, readMs: n
   // Clouds shaded ahead without being asked for are not sent (the page did not ask for them).
   const clouds = m.clouds && s.clouds ? (keepCopy ? { labels: s.clouds.labels.slice(), list: s.clouds.list } : s.clouds) : undefined;
   const flashT = s.flashT && keepCopy ? s.flashT.slice() : s.flashT;
+  const turned = s.turned && keepCopy ? { turns: s.turned.turns, texels: s.turned.texels.map((t) => t.slice()) } : s.turned;
   const transfer: Transferable[] = [texels.buffer];
+  if (turned) transfer.push(...turned.texels.map((t) => t.buffer));
   if (density) transfer.push(density.buffer);
   if (clouds) transfer.push(clouds.labels.buffer);
   if (flashT) transfer.push(flashT.buffer);
   post({ type: 'shaded', id: m.id, dims: s.dims, spacing: s.spacing, texels, ms: s.ms, half, replaced: s.replaced, model: s.model, sigmaT: s.sigmaT, light: s.light,
-    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}), ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}) }, transfer);
+    selection: m.selection, time: m.time, cached, readMs, step: s.step, ...(density ? { density } : {}), ...(clouds ? { clouds } : {}), ...(flashT ? { flashT } : {}), ...(turned ? { turned } : {}) }, transfer);
 }
 
 async function shade(m: ShadeMsg): Promise<void> {
@@ -228,7 +251,7 @@ async function shade(m: ShadeMsg): Promise<void> {
     const { field, readMs } = await fieldFor(m.selection, m.time, m.optics);
     const s = await shadeField(field, m, m.half);
     // Densities for the GPU are not a shaded step: not cached.
-    const stored = !m.half && !s.density && steps.put(key, s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0) + (s.flashT?.byteLength ?? 0), keepSet(m));
+    const stored = !m.half && !s.density && steps.put(key, s, shadedBytes(s), keepSet(m));
     reply(m, s, m.half, false, readMs, stored);
   }
   planAhead(m);
@@ -274,7 +297,7 @@ async function pumpOne(): Promise<void> {
     const f = await readField(need(), p.m.selection, t, p.m.optics);
     const s = await shadeField({ ...f, key: fieldKey(p.m.selection, t, p.m.optics), densities: null }, p.m, false);
     // Stored only if the plan still holds (no newer request changed the light or the data).
-    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, s.texels.byteLength + (s.clouds?.labels.byteLength ?? 0) + (s.flashT?.byteLength ?? 0), keepSet(p.m))) plan = null;
+    if (plan === p && steps.context === p.context && !steps.put(stepKey(p.m.selection, t), s, shadedBytes(s), keepSet(p.m))) plan = null;
   } catch {
     // A step that cannot be read is reported when it is shown, not ahead of time.
     if (plan === p) plan = null;

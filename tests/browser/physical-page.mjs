@@ -23,6 +23,7 @@ const MODULES = {
   atlas: ['scene', 'atlas.js'], instances: ['scene', 'instances.js'], clouds: ['core', 'clouds.js'],
   grid: ['formats', 'grid.js'], procedural: ['formats', 'procedural.js'], cloudview: ['core', 'cloudview.js'],
   png: ['cli', 'png.js'],
+  placement: ['scene', 'placement.js'],
 };
 
 /** Launches Chromium, loads the core and starts a server of dist/ on a free port. Returns

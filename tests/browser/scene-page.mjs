@@ -15,7 +15,7 @@ export async function scenePage(b, base, W, H) {
 
 /**
  * Draws `frames` ({ camera, params, inject? }) in the page. spec: { kind: 'single', dims, texels,
- * flashT? } or { kind: 'scene', dims, atlas: { dims, tiles, texels, flashT? }, placements, options? }
+ * flashT? } or { kind: 'scene', dims, atlas: { dims, tiles, texels, flashT?, turns?, clouds? }, placements, up?, options? }
  * (flashT: the flashes' T, setVolume's and the atlas's). Texels and flashT are
  * plain arrays of half-float bits. inject (scene only, before the frame): 'swap' exchanges the
  * right and up axes of every kept impostor, 'offset:DX,DY,DZ' moves every impostor's quad (and
@@ -38,8 +38,8 @@ export async function drawFrames(page, spec, frames) {
       scene = true;
       Object.assign(renderer.options, spec.options ?? {});
       const a = spec.atlas;
-      renderer.setScene({ dims: a.dims, tiles: a.tiles, texels: Uint16Array.from(a.texels), ...(a.flashT ? { flashT: Uint16Array.from(a.flashT) } : {}) },
-        spec.dims, spec.spacing, spec.placements);
+      renderer.setScene({ dims: a.dims, tiles: a.tiles, texels: Uint16Array.from(a.texels), ...(a.flashT ? { flashT: Uint16Array.from(a.flashT) } : {}),
+        ...(a.turns ? { turns: a.turns, clouds: a.clouds } : {}) }, spec.dims, spec.spacing, spec.placements, spec.up ?? 'z');
     }
     const out = [];
     for (const f of frames) {

@@ -12,6 +12,12 @@
 //       8-bit RGB; bound: under 0.7 x beside).
 //   (c) a copy translated by d seen from e is the untranslated field seen from e - d (target
 //       moved too): the same rays in the field's frame. Bound 2/255 (measured 0 or 1).
+//   (c2) a copy turned by an angle about z, with its clouds shaded for the sun turned back
+//       (placement.ts lightForTurn), seen from e, is the unturned field shaded and lit by the
+//       sun turned back, seen from e turned back: the same rays in the field's frame, the same
+//       lattice (here the step is the slice step, under a voxel, at any turn). Turns of 90 and
+//       30 degrees under a low sun, bound 2/255 (measured 0). The same copy drawn with the
+//       field's own shading (the sun not turned back) is caught: max > 20/255.
 //   (d) shadows across copies: copy B straight above copy A under a sun overhead darkens A
 //       (B is A's occluder: the light's T through B; measured 249 vs 378 with B aside, bound
 //       0.8 x; what is left is the ambient term), and with the sun tilted 45 degrees, so that
@@ -63,7 +69,7 @@ function brightness(data, [x, y]) {
 describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
   let env, b, c, mod, page, pageState = null;
   before(async () => {
-    ({ b, c, mod } = env = await startPhysical(['texture', 'atlas', 'instances', 'clouds', 'grid']));
+    ({ b, c, mod } = env = await startPhysical(['texture', 'atlas', 'instances', 'clouds', 'grid', 'placement']));
     page = await scenePage(b, env.base, W, H);
   });
   after(async () => {
@@ -154,6 +160,41 @@ describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
     const [nothing] = await drawFrames(page, { kind: 'scene', dims: D3, atlas: f.split, placements: [{ translate: d, scale: 1 }] },
       [{ camera, params }]);
     assert.ok(compare(here.data, nothing.data).max > 50, 'the copy moved away leaves the old view');
+  });
+
+  test('(c2) a copy turned about the vertical, shaded for its turn = the field seen and lit from the turned-back view', async (t) => {
+    const { lightForTurn, turnMatrix } = mod.placement;
+    const lab = mod.clouds.labelClouds(c.exports, rho3, D3);
+    const clouds = lab.clouds.map((cl) => ({ label: cl.label, bounds: cl.box }));
+    const texelsUnder = (light) => mod.texture.packRG16F(rho3, c.shadePhysical(rho3, D3, light, SIGMA_T).transmittance);
+    const plain = (a) => ({ dims: a.dims, tiles: a.tiles, texels: Array.from(a.texels), ...(a.turns ? { turns: a.turns, clouds: a.clouds } : {}) });
+    const back = (deg, v) => { const r = turnMatrix(deg, 'z'); return [0, 1, 2].map((a) => r[a] * v[0] + r[3 + a] * v[1] + r[6 + a] * v[2]); };
+    const camera = { eye: [0.4, -2.6, 0.9], target: [0.1, 0, 0], up: [0, 0, 1], fovDeg: 45 };
+    // A low sun from +x: a turn moves it well round the blobs.
+    const sunLow = { kind: 'directional', xyz: [1, 0.2, 0.5] };
+    const params = paramsFor(sunLow);
+    for (const deg of [90, 30]) {
+      const bound = MAX_SAME;
+      const sunBack = lightForTurn(sunLow, deg, 'z');
+      const texField = texelsUnder(sunLow), texTurn = texelsUnder(sunBack);
+      const turnedAtlas = mod.atlas.buildAtlas(texField, D3, clouds, lab.labels, 2048, undefined, { turns: [deg], texels: [texTurn] });
+      const refAtlas = mod.atlas.buildAtlas(texTurn, D3, clouds, lab.labels, 2048);
+      const place = [{ translate: [0, 0, 0], scale: 1, turn: deg }];
+      const [turned] = await drawFrames(page, { kind: 'scene', dims: D3, atlas: plain(turnedAtlas), placements: place }, [{ camera, params }]);
+      const cameraBack = { ...camera, eye: back(deg, camera.eye), target: back(deg, camera.target) };
+      const [ref] = await drawFrames(page, { kind: 'scene', dims: D3, atlas: plain(refAtlas), placements: [] },
+        [{ camera: cameraBack, params: paramsFor(sunBack) }]);
+      // The fault: the turned copy sampling the field's own shading (its sun not turned back).
+      const [wrong] = await drawFrames(page, { kind: 'scene', dims: D3, atlas: plain(mod.atlas.buildAtlas(texField, D3, clouds, lab.labels, 2048)),
+        placements: place }, [{ camera, params }]);
+      const r = compare(turned.data, ref.data), w = compare(wrong.data, ref.data);
+      t.diagnostic(`turn ${deg}: max |diff| ${r.max}/255 (at ${r.at}), ${r.off} channel values differ; with the field's shading: max ${w.max}/255, ${w.off} differ`);
+      keep(t, `scene-turn-${deg}`, { turned: turned.data, ref: ref.data, wrong: wrong.data }, r.max > bound || !(w.max > 20));
+      assert.ok(r.max <= bound, `turned ${deg}: max |diff| ${r.max}/255 at ${r.at} (bound ${bound})`);
+      assert.ok(w.max > 20, `the field's shading on a turned copy is caught: max |diff| ${w.max}/255`);
+      assert.ok(compare(turned.data, (await drawFrames(page, { kind: 'scene', dims: D3, atlas: plain(refAtlas), placements: [] }, [{ camera, params }]))[0].data).max > 30,
+        'the turn changes the view');
+    }
   });
 
   // One blob (radius 8 voxels = 0.5 world units) in a 32^3 box; its tile's box is 1.06 wide
@@ -275,6 +316,31 @@ describe('scene of clouds: SceneRenderer', { skip: skipNoChromium }, () => {
       // The link the page would write for this state reads back the same copies.
       const { formatFragment, parseFragment } = await import(join(root, 'dist', 'view', 'state.js'));
       assert.deepEqual(parseFragment(formatFragment(got.state)).state.place, got.state.place, 'the link reads back the same copies');
+    } finally {
+      await p.context().close();
+    }
+  });
+
+  // The page's side of turns: a link with turned copies makes the worker shade the field once
+  // more per distinct turn (the atlas then holds each cloud per shading), and changing only a
+  // copy's turn re-shades (shade-request.ts sceneTurns is in the shade key).
+  test('(f3) a link with turned copies: one more shading per distinct turn; a new turn re-shades, the link keeps the turns', async (t) => {
+    const p = await b.page(W, H);
+    try {
+      await p.goto(b.base + '#src=sample:wdas&place=0_0_0+2.5_0_0_1_90+-2.5_0_0_1_90&clouds=whole&impostors=0');
+      await waitReady(p);
+      const got = await p.evaluate(() => ({ state: cloudview.view.state, scene: cloudview.view.stats.scene, link: cloudview.formatFragment(cloudview.view.state) }));
+      t.diagnostic(`scene ${JSON.stringify(got.scene)}; link ${got.link}`);
+      assert.deepEqual(got.state.place.map((q) => q.turn ?? 0), [0, 90, 90]);
+      assert.equal(got.scene.instances, 3);
+      assert.equal(got.scene.shadings, 2, 'the field\'s shading and one for the turn of 90 (shared by two copies)');
+      assert.ok(got.link.includes('place=0_0_0+2.5_0_0_1_90+-2.5_0_0_1_90'), got.link);
+      await p.evaluate(() => cloudview.view.setState({ place: [{ translate: [0, 0, 0], scale: 1 }, { translate: [2.5, 0, 0], scale: 1, turn: 90 },
+        { translate: [-2.5, 0, 0], scale: 1, turn: -45 }] }));
+      assert.equal(await p.evaluate(() => document.documentElement.dataset.ready ?? null), null, 'a new turn re-shades');
+      await waitReady(p);
+      assert.equal(await p.evaluate(() => cloudview.view.stats.scene.shadings), 3);
+      assert.deepEqual(p.errors, []);
     } finally {
       await p.context().close();
     }

@@ -231,6 +231,38 @@ describe('buildAtlas', () => {
     }
   });
 
+  test('turned shadings: each cloud again per turn, copied from that shading, the variants after the field\'s', () => {
+    const f = field(2);
+    // Two more shadings of the same field: the same densities, other T values.
+    const other = (salt) => Uint16Array.from(f.texels, (v, i) => (i % 2 ? (v * 7 + salt) & 0x7bff : v));
+    const turned = { turns: [90, -45], texels: [other(1), other(2)] };
+    const atlas = buildAtlas(f.texels, f.dims, f.clouds, f.labels, 64, undefined, turned);
+    const n = f.clouds.length, ad = atlas.dims;
+    assert.equal(atlas.tiles.length, 3 * n);
+    assert.equal(atlas.clouds, n);
+    assert.deepEqual(atlas.turns, [0, 90, -45]);
+    const sources = [f.texels, ...turned.texels];
+    const owner = new Int32Array(ad[0] * ad[1] * ad[2]).fill(-1);
+    atlas.tiles.forEach((tile, t) => {
+      const v = Math.floor(t / n), cloud = f.clouds[t % n];
+      assert.equal(tile.label, cloud.label, `tile ${t}`);
+      const { lo, hi } = expectedBlock(cloud.bounds, f.dims);
+      for (let k = lo[2]; k <= hi[2]; k++) for (let j = lo[1]; j <= hi[1]; j++) for (let i = lo[0]; i <= hi[0]; i++) {
+        const src = f.idx(i, j, k);
+        const dst = i - lo[0] + tile.offset[0] + ad[0] * (j - lo[1] + tile.offset[1] + ad[1] * (k - lo[2] + tile.offset[2]));
+        assert.equal(owner[dst], -1, `atlas voxel ${dst} written by tiles ${owner[dst]} and ${t}`);
+        owner[dst] = t;
+        assert.equal(atlas.texels[2 * dst + 1], sources[v][2 * src + 1], `tile ${t} (turn ${atlas.turns[v]}) voxel ${i},${j},${k}: T of its shading`);
+        assert.equal(atlas.texels[2 * dst], f.labels[src] === cloud.label ? f.texels[2 * src] : 0, `tile ${t} voxel ${i},${j},${k}: density`);
+      }
+    });
+    // The variants' T differ, so a wrong source would have been caught above.
+    assert.notEqual(turned.texels[0][3], f.texels[3]);
+    assert.throws(() => buildAtlas(f.texels, f.dims, f.clouds, f.labels, 64, undefined, { turns: [90], texels: [f.texels.subarray(2)] }),
+      /turn 90's shading has/);
+    assert.throws(() => buildAtlas(f.texels, f.dims, f.clouds, f.labels, 64, undefined, { turns: [90, 10], texels: [f.texels] }), /2 turns for 1 shadings/);
+  });
+
   test('an atlas that needs a side over maxSide is refused', () => {
     const f = field(2);
     // Every block is more than 5 voxels wide along x (cloud 3: 3..10, cloud 1: 0..6, cloud 2: 10..16).

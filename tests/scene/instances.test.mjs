@@ -72,6 +72,32 @@ describe('sceneInstances: world boxes', () => {
     close(inst[0].max, [6.5 * 0.0625 - 0.625, 10 * 0.125 - 0.625, 4.5 * 0.25 - 1], 'A max');
   });
 
+  test('a copy turned 90 degrees about z: its box turns (x, y) -> (-y, x) about the field centre, then moves', () => {
+    // A: x -0.85..-0.35, y -0.25..0.5 turned: x -0.5..0.25, y -0.85..-0.35; z unchanged.
+    const inst = sceneInstances(atlas, DIMS, undefined, [{ translate: [3, -1, 0.5], scale: 1, turn: 90 }]);
+    close(inst[0].min, [3 - 0.5, -1 - 0.85, 0.5 - 0.4], 'A turned min', 1e-12);
+    close(inst[0].max, [3 + 0.25, -1 - 0.35, 0.5 + 0.05], 'A turned max', 1e-12);
+    close(inst[0].centre, [3 - 0.125, -1 - 0.6, 0.5 - 0.175], 'A turned centre', 1e-12);
+    // 45 degrees: the axis-aligned box around the turned one (B: x 0.15..1, y -0.5..0.05).
+    const c = Math.SQRT1_2;
+    const b45 = sceneInstances(atlas, DIMS, undefined, [{ translate: [0, 0, 0], scale: 2, turn: 45 }])[1];
+    close(b45.min, [2 * c * (0.15 - 0.05), 2 * c * (0.15 - 0.5), 0.1], 'B at 45 min', 1e-12);
+    close(b45.max, [2 * c * (1 + 0.5), 2 * c * (1 + 0.05), 0.8], 'B at 45 max', 1e-12);
+    // Up y: the turn is about y ((z, x) -> (x, -z) for +90: z toward x).
+    const y90 = sceneInstances(atlas, DIMS, undefined, [{ translate: [0, 0, 0], scale: 1, turn: 90 }], 'y')[0];
+    close(y90.min, [-0.4, -0.25, 0.35], 'A turned about y min', 1e-12);
+    close(y90.max, [0.05, 0.5, 0.85], 'A turned about y max', 1e-12);
+  });
+
+  test('a turned copy reads the tiles of its turn\'s shading; a turn the atlas lacks reads the field\'s', () => {
+    const f = field();
+    const more = Uint16Array.from(f.texels, (v, i) => (i % 2 ? v ^ 1 : v));
+    const turnedAtlas = buildAtlas(f.texels, DIMS, CLOUDS, f.labels, 256, undefined, { turns: [90], texels: [more] });
+    const inst = sceneInstances(turnedAtlas, DIMS, undefined, [{ translate: [0, 0, 0], scale: 1 }, { translate: [3, 0, 0], scale: 1, turn: 90 },
+      { translate: [6, 0, 0], scale: 1, turn: 30 }]);
+    assert.deepEqual(inst.map((x) => [x.tile, x.group]), [[0, 0], [1, 0], [2, 1], [3, 1], [0, 2], [1, 2]]);
+  });
+
   test('more instances than the table holds are refused with the counts', () => {
     const M = I.MAX_INSTANCES, copies = (c) => Array.from({ length: c }, (_, i) => ({ translate: [3 * i, 0, 0], scale: 1 }));
     assert.equal(sceneInstances(atlas, DIMS, undefined, copies(M / 2)).length, M);
@@ -143,6 +169,51 @@ describe('instanceTable: the affine map from world to atlas voxels', () => {
       for (let a = 0; a < 3; a++) {
         for (let c = 0; c < 3; c++) assert.ok(Math.abs(row[8 + 4 * a + c] * s * h - (a === c ? 1 : 0)) < 1e-5, `row ${r} matrix ${a},${c}`);
       }
+    });
+  });
+});
+
+describe('instanceTable: turned copies', () => {
+  const f = field();
+  const more = Uint16Array.from(f.texels, (v, i) => (i % 2 ? v ^ 1 : v));
+  const atlas = buildAtlas(f.texels, DIMS, CLOUDS, f.labels, 256, undefined, { turns: [90, -30], texels: [more, more] });
+  const h = 0.1, half = [1, 0.5, 0.4];
+  const placements = [{ translate: [0.5, -2, 1], scale: 1, turn: 90 }, { translate: [-3, 1, 0], scale: 0.5, turn: -30 }];
+  const inst = sceneInstances(atlas, DIMS, undefined, placements);
+  const table = instanceTable(inst, atlas, DIMS, undefined, inst.map(() => []));
+  const rowOf = (r) => table.subarray(r * TABLE_TEXELS * 4, (r + 1) * TABLE_TEXELS * 4);
+  const mapOf = (row) => (p) => [0, 1, 2].map((a) => row[8 + 4 * a] * p[0] + row[9 + 4 * a] * p[1] + row[10 + 4 * a] * p[2] + row[11 + 4 * a]);
+  /** Voxel v of the field placed by p, with the turn written out (about z, counter-clockwise). */
+  const placed = (v, p) => {
+    const x = v.map((c, a) => (c + 0.5) * h - half[a]), r = (p.turn * Math.PI) / 180;
+    const turned = [Math.cos(r) * x[0] - Math.sin(r) * x[1], Math.sin(r) * x[0] + Math.cos(r) * x[1], x[2]];
+    return turned.map((c, a) => p.translate[a] + p.scale * c);
+  };
+
+  test('a voxel centre placed with its turn maps to the voxel\'s centre in its turn\'s tile, which holds that shading\'s T', () => {
+    let checked = 0;
+    inst.forEach((x, r) => {
+      const map = mapOf(rowOf(r)), tile = atlas.tiles[x.tile], p = placements[x.group], cloud = CLOUDS[x.tile % CLOUDS.length];
+      const lo = [0, 1, 2].map((a) => 2 * Math.floor(Math.max(0, cloud.bounds[a] - 1) / 2));
+      for (let k = lo[2]; k < lo[2] + tile.size[2]; k++) for (let j = lo[1]; j < lo[1] + tile.size[1]; j++) for (let i = lo[0]; i < lo[0] + tile.size[0]; i++) {
+        const got = map(placed([i, j, k], p));
+        close(got, [i, j, k].map((c, a) => c - lo[a] + tile.offset[a] + 0.5), `copy ${x.group} cloud ${x.tile} voxel ${i},${j},${k}`, 2e-3);
+        const [ai, aj, ak] = got.map(Math.floor);
+        const src = i + DIMS[0] * (j + DIMS[1] * k), dst = ai + atlas.dims[0] * (aj + atlas.dims[1] * ak);
+        assert.equal(atlas.texels[2 * dst + 1], more[2 * src + 1], `voxel ${i},${j},${k}: the turn's T`);
+        checked++;
+      }
+    });
+    assert.ok(checked > 500, `${checked} voxels checked`);
+  });
+
+  test('texels 13-14: the marching box in atlas voxels (the world box mapped: half a voxel around the bounds, clipped)', () => {
+    inst.forEach((x, r) => {
+      const row = rowOf(r), map = mapOf(row), p = placements[x.group], cloud = CLOUDS[x.tile % CLOUDS.length];
+      // The corners of the box in field voxels: bounds - 0.5 .. bounds + 1.5, clipped to the grid.
+      const vlo = [0, 1, 2].map((a) => Math.max(0, cloud.bounds[a] - 0.5)), vhi = [0, 1, 2].map((a) => Math.min(DIMS[a], cloud.bounds[a + 3] + 1.5));
+      close(Array.from(row.subarray(52, 55)), map(placed(vlo.map((c) => c - 0.5), p)), `row ${r} box min`, 2e-3);
+      close(Array.from(row.subarray(56, 59)), map(placed(vhi.map((c) => c - 0.5), p)), `row ${r} box max`, 2e-3);
     });
   });
 });

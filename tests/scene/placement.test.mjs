@@ -47,7 +47,7 @@ describe('place= values', () => {
     const bad = [
       ['0_0_0+a_b_c', /copy 2 "a_b_c"/],
       ['0_0_0+1_2', /copy 2 "1_2"/],
-      ['1_2_3_4_5', /copy 1 "1_2_3_4_5"/],
+      ['1_2_3_4_5_6', /copy 1 "1_2_3_4_5_6"/],
       ['0_0_0+0_0_0+1_1_1_0', /copy 3 has scale 0/],
       ['0_0_0_-2', /copy 1 has scale -2/],
       ['0_0_0_5000', /copy 1 has scale 5000/],
@@ -76,6 +76,56 @@ describe('place= values', () => {
     // Two copies take the first row of a 2 x 2 grid (the grid, not the row, is centred); up y: the x-z plane.
     assert.deepEqual(gridPlacements(2, 2, 'y').map((p) => p.translate), [[-1, 0, -1], [1, 0, -1]]);
     assert.ok(gridPlacements(9, 1).every((p) => p.scale === 1));
+  });
+});
+
+describe('turns (x_y_z_scale_turn)', () => {
+  const { turnMatrix, lightForTurn, distinctTurns } = P;
+
+  test('parse reads a fifth value as degrees about the up axis; 0 is no turn; format writes it back', () => {
+    assert.deepEqual(parsePlacements('1_2_3_1_90+0_0_0_0.5_-30+4_5_6_2_0'), [
+      { translate: [1, 2, 3], scale: 1, turn: 90 },
+      { translate: [0, 0, 0], scale: 0.5, turn: -30 },
+      { translate: [4, 5, 6], scale: 2 },
+    ]);
+    // The scale is written whenever a turn follows it, even at 1.
+    assert.equal(formatPlacements([{ translate: [1, 2, 3], scale: 1, turn: 90 }, { translate: [0, 0, 0], scale: 0.5, turn: -30 },
+      { translate: [4, 5, 6], scale: 2 }]), '1_2_3_1_90+0_0_0_0.5_-30+4_5_6_2');
+    const list = [{ translate: [0.5, 0, -1], scale: 1, turn: 12.5 }, { translate: [1, 1, 1], scale: 3 }];
+    assert.deepEqual(parsePlacements(formatPlacements(list)), list);
+  });
+
+  test('turns past 360 degrees either way are refused; more than MAX_TURNS distinct turns are refused', () => {
+    assert.throws(() => parsePlacements('0_0_0_1_361'), /copy 1 has turn 361 degrees, expected -360 to 360/);
+    assert.throws(() => parsePlacements('0_0_0+0_0_0_1_-400'), /copy 2 has turn -400/);
+    const copies = (n, repeat = 1) => Array.from({ length: n * repeat }, (_, i) => `${i}_0_0_1_${10 + (i % n)}`).join('+');
+    assert.equal(parsePlacements(copies(P.MAX_TURNS, 3)).length, 3 * P.MAX_TURNS, 'repeated turns share a shading');
+    assert.throws(() => parsePlacements(copies(P.MAX_TURNS + 1)), new RegExp(`${P.MAX_TURNS + 1} different turns, at most ${P.MAX_TURNS}`));
+  });
+
+  test('distinctTurns: the non-zero turns in order of first use', () => {
+    assert.deepEqual(distinctTurns(parsePlacements('0_0_0_1_45+1_0_0+2_0_0_1_-90+3_0_0_1_45')), [45, -90]);
+    assert.deepEqual(distinctTurns([]), []);
+  });
+
+  test('turnMatrix: counter-clockwise seen from above, about z (up z) or y (up y)', () => {
+    const apply = (m, v) => [0, 1, 2].map((a) => m[3 * a] * v[0] + m[3 * a + 1] * v[1] + m[3 * a + 2] * v[2]);
+    const near = (a, b, what) => a.forEach((v, i) => assert.ok(Math.abs(v - b[i]) < 1e-12, `${what}: ${a} vs ${b}`));
+    near(apply(turnMatrix(90, 'z'), [1, 0, 0]), [0, 1, 0], 'z up: +x to +y');
+    near(apply(turnMatrix(90, 'z'), [0, 0, 1]), [0, 0, 1], 'z up: the axis stays');
+    near(apply(turnMatrix(90, 'y'), [0, 0, 1]), [1, 0, 0], 'y up: +z to +x (right-handed about +y)');
+    near(apply(turnMatrix(90, 'y'), [0, 1, 0]), [0, 1, 0], 'y up: the axis stays');
+    near(apply(turnMatrix(30, 'z'), [2, 0, 5]), [2 * Math.cos(Math.PI / 6), 2 * Math.sin(Math.PI / 6), 5], 'z up: 30 degrees');
+    assert.deepEqual(turnMatrix(0, 'z'), [1, 0, 0, 0, 1, 0, 0, 0, 1]);
+  });
+
+  test('lightForTurn: the light as the turned copy sees it (turned back), point lights about the field\'s centre', () => {
+    const near = (a, b, what) => a.forEach((v, i) => assert.ok(Math.abs(v - b[i]) < 1e-12, `${what}: ${a} vs ${b}`));
+    // A copy turned 90 degrees (its +x now along world +y) sees a sun in world +y along its own +x.
+    near(lightForTurn({ kind: 'directional', xyz: [0, 1, 1] }, 90, 'z').xyz, [1, 0, 1], 'sun');
+    near(lightForTurn({ kind: 'point', xyz: [3, 0, 2] }, 90, 'z').xyz, [0, -3, 2], 'point light');
+    assert.equal(lightForTurn({ kind: 'point', xyz: [3, 0, 2] }, 90, 'z').kind, 'point');
+    near(lightForTurn({ kind: 'directional', xyz: [1, 1, 0] }, 90, 'y').xyz, [0, 1, 1], 'y up: world +x seen along the copy\'s +z');
   });
 });
 
