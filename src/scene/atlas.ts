@@ -59,8 +59,8 @@ export function tileBlock(bounds: Bounds, dims: readonly [number, number, number
  * Shelf packing of boxes into a 3D texture no side of which exceeds maxSide: boxes sorted by
  * depth (z) then height (y), laid in rows along x, rows stacked along y into layers, layers
  * along z. Several row widths are tried (from the square root of the boxes' footprint up to
- * maxSide) and the smallest atlas that fits is kept. Returns each box's offset (in the input's
- * order) and the atlas's size.
+ * maxSide) and the smallest atlas that fits is kept; when none fits, first fit over corners (below).
+ * Returns each box's offset (in the input's order) and the atlas's size.
  */
 export function packBoxes(sizes: readonly Vec3i[], maxSide: number): { dims: Vec3i; offsets: Vec3i[] } {
   if (!sizes.length) return { dims: [1, 1, 1], offsets: [] };
@@ -80,8 +80,43 @@ export function packBoxes(sizes: readonly Vec3i[], maxSide: number): { dims: Vec
     }
     if (width >= maxSide) break;
   }
+  if (!best && sizes.length <= CORNER_PACK_MAX_BOXES) best = cornerPack(sizes, order, maxSide);
   if (!best) throw new Error(`atlas: the clouds need ${smallest!.join('x')} voxels, over the 3D texture limit ${maxSide}`);
   return best;
+}
+
+/** Most boxes the fallback packer takes: its candidate corners are every combination of the
+ * placed boxes' far faces, tested against every box placed (about n^5 / 5 steps). */
+const CORNER_PACK_MAX_BOXES = 48;
+
+/**
+ * The fallback when no shelf packing fits (boxes as long as the limit fill a shelf's row or
+ * layer for one thin box): first fit over corners. The candidate corners of a box are all
+ * (x, y, z) with each coordinate 0 or a placed box's far face on that axis; the box, in the
+ * shelves' order, goes to the first, lowest z, then y, then x, where it fits inside maxSide^3
+ * and overlaps no box placed. A box pushed toward the origin as far as it goes sits on such a
+ * corner, so the search loses nothing by trying only these; it finds room that shelves cannot,
+ * though not every packing that exists (first fit, one order). Null when some box finds none.
+ */
+function cornerPack(sizes: readonly Vec3i[], order: readonly number[], maxSide: number): { dims: Vec3i; offsets: Vec3i[] } | null {
+  const offsets: Vec3i[] = new Array(sizes.length);
+  const placed: number[] = [];
+  const overlaps = (p: readonly number[], s: Vec3i) =>
+    placed.some((j) => [0, 1, 2].every((a) => p[a] < offsets[j][a] + sizes[j][a] && offsets[j][a] < p[a] + s[a]));
+  for (const i of order) {
+    const s = sizes[i];
+    const faces = [0, 1, 2].map((a) => [...new Set([0, ...placed.map((j) => offsets[j][a] + sizes[j][a])])]
+      .filter((v) => v + s[a] <= maxSide).sort((u, v) => u - v));
+    let at: Vec3i | null = null;
+    search: for (const z of faces[2]) for (const y of faces[1]) for (const x of faces[0]) {
+      if (!overlaps([x, y, z], s)) { at = [x, y, z]; break search; }
+    }
+    if (!at) return null;
+    offsets[i] = at;
+    placed.push(i);
+  }
+  const dims = [0, 1, 2].map((a) => Math.max(...placed.map((j) => offsets[j][a] + sizes[j][a]))) as Vec3i;
+  return { dims, offsets };
 }
 
 /** One shelf packing with rows at most `width` long and layers at most `height` high. */

@@ -79,13 +79,18 @@ describe('packBoxes', () => {
     for (const [sizes, maxSide] of cases) assertPacked(sizes, packBoxes(sizes, maxSide), maxSide, `${sizes.length} boxes in ${maxSide}`);
   });
 
-  // Shelf packing's limit (not a wrong answer: a refusal, which the view answers by drawing the
-  // field as one volume): a box as deep as the limit fills layer 0, a box as tall as the limit
-  // fills its rows, and any box left over needs a second layer, so 4 boxes of 123 voxels are
-  // refused in a 32^3 texture. Kept as a todo: it passes once the packer finds room.
-  test('four small boxes fit a 32^3 texture even when three of them span it', { todo: 'shelf packing refuses this (needs 32x32x33)' }, () => {
+  // Shelf packing's limit: a box as deep as the limit fills layer 0, a box as tall as the limit
+  // fills its rows, and any box left over needs a second layer, so shelves refuse 4 boxes of
+  // 123 voxels in a 32^3 texture (they need 32x32x33); the fallback (first fit over corners) packs them.
+  test('four small boxes fit a 32^3 texture even when three of them span it (the fallback packer)', () => {
     const sizes = [[32, 1, 1], [1, 32, 1], [1, 1, 32], [3, 3, 3]];
     assertPacked(sizes, packBoxes(sizes, 32), 32, 'spanning boxes');
+    // More of the same kind: boxes spanning the limit on each axis with small ones between.
+    const r = rng(7);
+    for (let n = 0; n < 40; n++) {
+      const many = [[32, 2, 3], [2, 32, 3], [3, 2, 32], ...Array.from({ length: 6 }, () => [int(r, 1, 8), int(r, 1, 8), int(r, 1, 8)])];
+      assertPacked(many, packBoxes(many, 32), 32, `case ${n}`);
+    }
   });
 
   test('an atlas is no bigger than the boxes need along x and y (its sides are reached by some box)', () => {
