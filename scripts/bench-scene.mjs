@@ -1,6 +1,7 @@
 // The scene of many clouds in headless Chromium (SwiftShader: WebGL2 on the CPU, so compare rows
 // of one run, not absolute numbers): frame ms against the number of copies of a real cloud (the
-// bundled Disney cloud, 1, 10 and 100 copies on a grid) with and without impostors; the
+// bundled Disney cloud, 1, 10 and 100 copies on a grid) with and without impostors; 10 copies
+// with 0 to 8 distinct turns (each one more shading: shade ms, atlas bytes, frame ms); the
 // impostor's image error against the full march of the same view, and how it grows as the
 // camera turns away from where the impostor was captured (what IMPOSTOR_DEFAULTS.maxDeg is
 // chosen from); then a real LES field (the RICO cumulus field in ../shared, when it is there, or
@@ -60,6 +61,27 @@ for (const n of [1, 10, 100]) {
     rows.push({ copies: n, renderer: 'scene', impostors, frameMs: median(r.ms), samples: r.ms, instances: r.scene?.instances ?? 0, impostorsDrawn: r.scene?.impostors ?? 0 });
     console.error(`bench-scene: ${n} copies, impostors ${impostors}: ${median(r.ms).toFixed(1)} ms (${r.scene?.impostors ?? 0} impostors)`);
   }
+}
+
+/** Ten copies on the grid with k distinct turns (copy c turned by (c mod (k + 1)) 360 / (k + 1)
+ * degrees about y): each turn is one more shading of the field (shade ms, atlas bytes). */
+const turned = [];
+for (const k of [0, 1, 3, 8]) {
+  const r = await page.evaluate(async ([k, repeats]) => {
+    const v = globalThis.cloudview.view;
+    const n = 10, side = Math.ceil(Math.sqrt(n)), spacing = 2.5;
+    const place = Array.from({ length: n }, (_, c) => ({ translate: [((c % side) - (side - 1) / 2) * spacing, 0, (Math.floor(c / side) - (side - 1) / 2) * spacing],
+      scale: 1, ...(c % (k + 1) ? { turn: (c % (k + 1)) * (360 / (k + 1)) } : {}) }));
+    const reach = Math.max(1.5, (side * spacing) / 2);
+    v.setState({ place, clouds: 'whole', impostors: false, ground: true, camera: [reach * 1.2, reach * 1.3, reach * 2.2], target: [0, 0, 0], fov: 50 });
+    await new Promise((r) => setTimeout(r, 50));
+    while (!v.ready) await new Promise((r) => setTimeout(r, 50));
+    const ms = [];
+    for (let i = 0; i < repeats; i++) ms.push(v.drawNow());
+    return { ms, scene: v.stats.scene, shadeMs: v.stats.shadeMs };
+  }, [k, repeats]);
+  turned.push({ turns: k, shadings: r.scene?.shadings ?? 0, shadeMs: r.shadeMs, textureBytes: r.scene?.textureBytes ?? 0, frameMs: median(r.ms), samples: r.ms });
+  console.error(`bench-scene: 10 copies, ${k} turns: shade ${r.shadeMs?.toFixed(0)} ms, ${((r.scene?.textureBytes ?? 0) / 2 ** 20).toFixed(1)} MiB, frame ${median(r.ms).toFixed(1)} ms`);
 }
 
 /** One far copy: the impostor's image against the full march, as the camera turns about the
@@ -142,6 +164,10 @@ const md = [`Scene of copies of the Disney cloud (sample:wdas, ms volume, sky an
   + '(CloudView.drawNow: one pixel read back) in headless Chromium. SwiftShader: WebGL2 on the CPU, not a GPU.', '',
   '| copies | renderer | impostors | instances | drawn as impostors | frame ms | vs single volume |', '|---:|---|---|---:|---:|---:|---:|',
   ...rows.map((r) => `| ${r.copies} | ${r.renderer} | ${r.impostors ? 'on' : 'off'} | ${r.instances} | ${r.impostorsDrawn} | ${r.frameMs.toFixed(1)} | ${(r.frameMs / base).toFixed(2)} |`),
+  '', 'Turned copies: the 10 copies above (impostors off), k distinct turns about the vertical; each turn shades the field once more (the light as that copy sees it) '
+  + 'and adds its tiles to the atlas. Shade: the worker\'s time for all the shadings (wasm, one thread).', '',
+  '| distinct turns | shadings | shade ms | scene texture MiB | frame ms |', '|---:|---:|---:|---:|---:|',
+  ...turned.map((r) => `| ${r.turns} | ${r.shadings} | ${r.shadeMs.toFixed(0)} | ${(r.textureBytes / 2 ** 20).toFixed(1)} | ${r.frameMs.toFixed(1)} |`),
   '', 'Impostor error: one cloud 40 world units away (20 degree field of view), its impostor captured, the camera then turned about the cloud by the angle; '
   + 'against the full march of the same view: RMSE and largest difference of 8-bit sRGB over the pixels where either image is not background.', '',
   '| turned (deg) | RMSE (/255) | max | pixels |', '|---:|---:|---:|---:|',
@@ -151,5 +177,5 @@ const md = [`Scene of copies of the Disney cloud (sample:wdas, ms volume, sky an
     ...les.map((r) => `| ${r.label} | ${r.instances} | ${r.impostorsDrawn} | ${r.frameMs.toFixed(1)} | ${(r.frameMs / les[0].frameMs).toFixed(2)} |`)] : [])].join('\n');
 console.log(md);
 mkdirSync(outDir, { recursive: true });
-writeFileSync(join(outDir, 'scene.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', size: [W, H], rows, impostorError: errors, les }, null, 1) + '\n');
+writeFileSync(join(outDir, 'scene.json'), JSON.stringify({ date: new Date().toISOString(), renderer: 'SwiftShader', size: [W, H], rows, turned, impostorError: errors, les }, null, 1) + '\n');
 writeFileSync(join(outDir, 'scene.md'), md + '\n');
