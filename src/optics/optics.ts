@@ -27,6 +27,8 @@ export interface OpticsInfo {
   /** Why the density path was kept, when it was. */
   reason: string | null;
   phase: Quantity['phase'] | null;
+  /** The file's quantity when known (also on the density path, when that was kept for another
+   * reason: e.g. cloud water on levels of unknown height). */
   quantity: Quantity['kind'] | null;
   /** A constant radius, or null when it varies (file radius, droplet number). */
   reffMicron: number | null;
@@ -42,10 +44,12 @@ export interface ExtinctionGrid {
   info: OpticsInfo;
 }
 
-function densityPath(grid: Grid, reason: string): ExtinctionGrid {
+/** The density path, with why; q: the file's quantity when it is a known one (the density path
+ * kept for another reason: it is still cloud water, which the view's ground default asks). */
+function densityPath(grid: Grid, reason: string, q: Quantity | null = null): ExtinctionGrid {
   return {
     grid,
-    info: { optics: 'density', reason, phase: null, quantity: null, reffMicron: null, reffSource: null,
+    info: { optics: 'density', reason, phase: q?.phase ?? null, quantity: q?.kind ?? null, reffMicron: null, reffSource: null,
       airDensitySource: null, albedo: null, g: null },
   };
 }
@@ -80,7 +84,7 @@ export async function extinctionOf(grid: Grid, ds: Dataset | null, time: number,
   const q = selectionQuantity(grid.meta.variable, grid.meta.units);
   const refuse = (why: string): ExtinctionGrid => {
     if (o.mode === 'droplets') throw new Error(`${grid.name}: optics droplets: ${why}`);
-    return densityPath(grid, why);
+    return densityPath(grid, why, q);
   };
   if (!q) {
     return refuse(`variable ${JSON.stringify(grid.meta.variable ?? 'density')} with units ${JSON.stringify(grid.meta.units ?? 'none')} is not a known cloud water or ice amount (expected e.g. QCLOUD/ql in kg/kg or lwc in g/m^3)`);

@@ -542,12 +542,13 @@ export class CloudView extends EventTarget {
     return [0, 1, 2].map((a) => ((b[a] + b[a + 3] + 1) / 2) * k * h[a] - (up.dims[a] * h[a]) / 2) as [number, number, number];
   }
 
-  /** Whether the ground is drawn under the sky: the state's choice, else on for cloud water in a
-   * z-up grid (an atmospheric field: its box's bottom is the ground). A density field (the Disney
-   * cloud, any file whose units are unknown) has none by default: its box's bottom is the cloud's
-   * base, and its stray wisps would make a count of clouds call it a sky. */
+  /** Whether the ground is drawn under the sky: the state's choice, else on for cloud water or ice
+   * (a known quantity, whatever optics it got) in a z-up grid: an atmospheric field, whose box's
+   * bottom is the ground. A density field (the Disney cloud, any file whose quantity is unknown)
+   * has none by default: its box's bottom is the cloud's base, and its stray wisps would make a
+   * count of clouds call it a sky. */
   get groundShown(): boolean {
-    return this.state.ground ?? (this.info?.optics.optics === 'droplets' && this.state.up === 'z');
+    return this.state.ground ?? (!!this.info && this.info.optics.quantity !== null && this.state.up === 'z');
   }
 
   // --- drawing ----------------------------------------------------------------------------

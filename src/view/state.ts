@@ -60,7 +60,7 @@ export interface ViewState {
   /** Physical path: a horizon-to-zenith sky and a ground under the grid instead of a flat background. */
   sky: boolean;
   /** With the sky: a Lambertian ground at the bottom of the grid's box, lit by the light and the sky,
-   * with the clouds' shadows. null (the default): on for cloud water (known units) in a z-up grid,
+   * with the clouds' shadows. null (the default): on for cloud water or ice (a known quantity) in a z-up grid,
    * off for a density field (under the Disney cloud the box's bottom is the cloud's base, not
    * the ground; CloudView.groundShown). */
   ground: boolean | null;

@@ -13,6 +13,7 @@ import { skipNoChromium } from './util.mjs';
 const katrina = join(fixtures, 'real', 'ci_test_file.nc');
 const vdb = join(fixtures, 'real', 'wdas_cloud_sixteenth.vdb');
 const rico = join(fixtures, 'real', 'rico32x37x26.txt');
+const qcloudRaw = join(fixtures, 'real', 'QCLOUD_t2_48x48x14_f32le.raw');
 
 describe('the file sun, framing and optics in the page', { skip: skipNoChromium }, () => {
   let b;
@@ -23,8 +24,8 @@ describe('the file sun, framing and optics in the page', { skip: skipNoChromium 
     const page = await b.page(400, 300);
     await page.goto(b.base + '#' + fragment);
     await waitReady(page);
-    const name = path.split('/').pop();
-    await page.locator('input[type=file][aria-label="open files"]').setInputFiles(path);
+    const paths = [path].flat(), name = paths[0].split('/').pop();
+    await page.locator('input[type=file][aria-label="open files"]').setInputFiles(paths);
     await page.waitForFunction((n) => document.documentElement.dataset.ready === '1' && cloudview.view.info?.name === n
       && cloudview.view.shown !== null, name, { timeout: 120000, polling: 100 });
     return page;
@@ -106,6 +107,12 @@ describe('the file sun, framing and optics in the page', { skip: skipNoChromium 
     await page.context().close();
     page = await openWith(rico, 'slices=30&jitter=0.5&ground=0');
     assert.equal(await page.evaluate(() => cloudview.view.groundShown), false, 'a link\'s ground=0 holds for the new file');
+    await page.context().close();
+    // WRF QCLOUD as raw with its sidecar: kg/kg but no level heights, so the density path; still
+    // cloud water in a z-up grid, so the ground is there.
+    page = await openWith([qcloudRaw, qcloudRaw.replace(/\.raw$/, '.json')]);
+    g = await page.evaluate(() => ({ optics: cloudview.view.info.optics.optics, quantity: cloudview.view.info.optics.quantity, shown: cloudview.view.groundShown }));
+    assert.deepEqual(g, { optics: 'density', quantity: 'mixing-ratio', shown: true });
     await page.context().close();
   });
 });
