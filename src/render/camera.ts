@@ -19,6 +19,16 @@ export const cross = (a: Vec3, b: Vec3): Vec3 =>
 export const length = (a: Vec3): number => Math.hypot(a[0], a[1], a[2]);
 export const normalize = (a: Vec3): Vec3 => scale(a, 1 / (length(a) || 1));
 
+/** A pinhole's rays as the full-screen shaders make them: pixel (x, y) looks along
+ * forward + sx right + sy up, sx in [-tanHalf, tanHalf] across the width. */
+export interface Rays { eye: Vec3; forward: Vec3; right: Vec3; up: Vec3; tanHalf: number }
+
+/** The rays of a camera (fov across the width). */
+export function cameraRays(cam: Camera): Rays {
+  const b = basis(cam);
+  return { eye: cam.eye, ...b, tanHalf: Math.tan((cam.fovDeg * Math.PI) / 360) };
+}
+
 /** forward F, right R = F x up, true up V = R x F (the CPU renderer's basis). */
 export function basis(cam: Camera): { forward: Vec3; right: Vec3; up: Vec3 } {
   const forward = normalize(sub(cam.target, cam.eye));

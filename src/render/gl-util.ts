@@ -1,3 +1,4 @@
+import type { Rays } from './camera.js';
 // Thin WebGL2 helpers: compile/link with readable errors, and a cache of uniform locations.
 
 export class GLError extends Error {
@@ -24,6 +25,16 @@ export interface Program {
   program: WebGLProgram;
   /** Uniform locations by name (null when the compiler removed an unused one). */
   uniform(name: string): WebGLUniformLocation | null;
+}
+
+/** The ray uniforms of the full-screen shaders (uEye, uForward, uRight, uUp, uTanHalf, uViewport). */
+export function setRayUniforms(gl: WebGL2RenderingContext, p: Program, r: Rays, width: number, height: number): void {
+  gl.uniform3fv(p.uniform('uEye'), r.eye);
+  gl.uniform3fv(p.uniform('uForward'), r.forward);
+  gl.uniform3fv(p.uniform('uRight'), r.right);
+  gl.uniform3fv(p.uniform('uUp'), r.up);
+  gl.uniform1f(p.uniform('uTanHalf'), r.tanHalf);
+  gl.uniform2f(p.uniform('uViewport'), width, height);
 }
 
 export function createProgram(gl: WebGL2RenderingContext, vs: string, fs: string): Program {

@@ -4,13 +4,13 @@
 // is given, physically based radiance (texture: density, the light's transmittance T),
 // tone-mapped as src/render/tonemap.ts does. The physical path also draws from the GPU sweep's
 // textures (setGpuVolume: density and T in two R32F textures, src/render/gpu-sweep.ts).
-import { createProgram, type Program } from './gl-util.js';
+import { createProgram, setRayUniforms, type Program } from './gl-util.js';
 import { FRAGMENT_SHADER, IMAGE_FRAGMENT_SHADER, PHYSICAL_FRAGMENT_SHADER, VERTEX_SHADER } from './shaders.js';
 import { hazeLayer, setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
 import { uploadRGBA16F } from './volume-texture.js';
 import type { Flash } from '../scene/flashes.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
-import { basis, type Camera, type Vec3 } from './camera.js';
+import { cameraRays, type Camera, type Vec3 } from './camera.js';
 import { fullMedium, type Medium } from '../core/scene.js';
 import { EXPOSURE_DEFAULT, toneMap } from './tonemap.js';
 import { voxelSizes, worldBox } from '../core/voxel-size.js';
@@ -133,18 +133,12 @@ export class VolumeRenderer {
     const hs = voxelSizes(volume.dims, this.spacing);
     const half: Vec3 = [nx * hs[0] / 2, ny * hs[1] / 2, nz * hs[2] / 2];
     const diagonal = 2 * Math.hypot(half[0], half[1], half[2]);
-    const b = basis(camera);
     const p = params.medium ? (this.physical ??= createProgram(gl, VERTEX_SHADER, PHYSICAL_FRAGMENT_SHADER)) : this.program;
     gl.useProgram(p.program);
     gl.activeTexture(gl.TEXTURE0);
     gl.bindTexture(gl.TEXTURE_3D, volume.texture);
     gl.uniform1i(p.uniform('uVolume'), 0);
-    gl.uniform3fv(p.uniform('uEye'), camera.eye);
-    gl.uniform3fv(p.uniform('uForward'), b.forward);
-    gl.uniform3fv(p.uniform('uRight'), b.right);
-    gl.uniform3fv(p.uniform('uUp'), b.up);
-    gl.uniform1f(p.uniform('uTanHalf'), Math.tan((camera.fovDeg * Math.PI) / 360));
-    gl.uniform2f(p.uniform('uViewport'), width, height);
+    setRayUniforms(gl, p, cameraRays(camera), width, height);
     gl.uniform3fv(p.uniform('uBoxHalf'), half);
     gl.uniform3fv(p.uniform('uSkipMin'), this.box.min);
     gl.uniform3fv(p.uniform('uSkipMax'), this.box.max);

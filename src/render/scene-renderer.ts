@@ -4,11 +4,11 @@
 // from impostors: images of the cloud on a camera-facing quad, captured with the same shader and
 // captured again when the view has turned by more than impostorDeg or the light has changed.
 // The physical path only (density and T in the texture).
-import { createProgram, type Program } from './gl-util.js';
+import { createProgram, setRayUniforms, type Program } from './gl-util.js';
 import { VERTEX_SHADER } from './shaders.js';
 import { SCENE_FRAGMENT_SHADER } from './scene-shaders.js';
 import { uploadVolume, type VolumeTexture } from './volume-texture.js';
-import { basis, type Camera, type Vec3 } from './camera.js';
+import { cameraRays, type Camera, type Vec3 } from './camera.js';
 import { hazeLayer, setFlashUniforms, setMediumUniforms, setSkyUniforms, upAxisIndex, type SkyParams } from './physical-uniforms.js';
 import { uploadRGBA16F } from './volume-texture.js';
 import type { Flash } from '../scene/flashes.js';
@@ -203,13 +203,7 @@ export class SceneRenderer {
     gl.viewport(0, 0, width, height);
     gl.useProgram(p.program);
     common(p);
-    const b = basis(camera);
-    gl.uniform3fv(p.uniform('uEye'), camera.eye);
-    gl.uniform3fv(p.uniform('uForward'), b.forward);
-    gl.uniform3fv(p.uniform('uRight'), b.right);
-    gl.uniform3fv(p.uniform('uUp'), b.up);
-    gl.uniform1f(p.uniform('uTanHalf'), Math.tan((camera.fovDeg * Math.PI) / 360));
-    gl.uniform2f(p.uniform('uViewport'), width, height);
+    setRayUniforms(gl, p, cameraRays(camera), width, height);
     gl.uniform1i(p.uniform('uCapture'), 0);
     gl.uniform1i(p.uniform('uFirst'), 0);
     gl.uniform1i(p.uniform('uCount'), this.instances.length);
@@ -236,13 +230,8 @@ export class SceneRenderer {
     gl.bindTexture(gl.TEXTURE_2D_ARRAY, null);
     gl.activeTexture(gl.TEXTURE0);
     const dist = Math.hypot(view.centre[0] - view.eye[0], view.centre[1] - view.eye[1], view.centre[2] - view.eye[2]);
-    gl.uniform3fv(p.uniform('uEye'), view.eye);
-    gl.uniform3fv(p.uniform('uForward'), view.normal);
-    gl.uniform3fv(p.uniform('uRight'), view.right);
-    gl.uniform3fv(p.uniform('uUp'), view.up);
     // The quad spans the bounding sphere's radius on each side of the centre.
-    gl.uniform1f(p.uniform('uTanHalf'), view.radius / dist);
-    gl.uniform2f(p.uniform('uViewport'), IMPOSTOR_RES, IMPOSTOR_RES);
+    setRayUniforms(gl, p, { eye: view.eye, forward: view.normal, right: view.right, up: view.up, tanHalf: view.radius / dist }, IMPOSTOR_RES, IMPOSTOR_RES);
     gl.uniform1i(p.uniform('uCapture'), 1);
     gl.uniform1i(p.uniform('uFirst'), i);
     gl.uniform1i(p.uniform('uCount'), 1);

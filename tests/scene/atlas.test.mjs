@@ -10,17 +10,8 @@ import { root } from '../helpers.mjs';
 
 const { packBoxes, buildAtlas, tileBlock } = await import(join(root, 'dist', 'scene', 'atlas.js'));
 
-/** mulberry32: a small seeded generator, so that a failing seed can be replayed. */
-function rng(seed) {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+/** A small seeded generator (mulberry32, the procedural sample's), so that a failing seed can be replayed. */
+const { mulberry32: rng } = await import(join(root, 'dist', 'formats', 'procedural.js'));
 const int = (r, lo, hi) => lo + Math.floor(r() * (hi - lo + 1));
 
 /** Asserts that the boxes at `offsets` with `sizes` lie inside [0, dims) and that no two share a voxel. */
