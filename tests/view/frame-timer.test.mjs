@@ -89,3 +89,13 @@ test('the HUD names what it shows: GPU time or frame time with fps', async () =>
   assert.match(formatHud({ ...base, frameMs: 0, frameSource: 'gpu', fps: 0 }), /^gpu\s+-\s+\(idle\)/);
   assert.match(formatHud({ ...base, frameMs: 0, frameSource: 'frame', fps: 0 }), /^frame\s+-\s+\(idle\)/);
 });
+
+test('the HUD shows the scene when one is drawn: instances, impostors, shadings', async () => {
+  const { formatHud } = await import(join(root, 'dist', 'app', 'ui', 'hud.js'));
+  const base = { shadeMs: 1, shadeHalf: false, slices: 10, lod: 0, textureBytes: 0, dims: null, step: null, pathtrace: null, frameMs: 5, frameSource: 'gpu', fps: 0 };
+  const scene = { instances: 71, impostors: 70, captured: 0, deferred: 0, atlas: [1, 1, 1], shadings: 1, textureBytes: 0 };
+  assert.doesNotMatch(formatHud({ ...base, scene: null }), /scene/);
+  assert.match(formatHud({ ...base, scene }), /\nscene\s+71 instances \(70 as impostors\)(\n|$)/);
+  assert.match(formatHud({ ...base, scene: { ...scene, instances: 1, impostors: 0 } }), /\nscene\s+1 instance(\n|$)/);
+  assert.match(formatHud({ ...base, scene: { ...scene, shadings: 3 } }), /\nscene\s+71 instances \(70 as impostors\), 3 shadings \(turned copies\)/);
+});

@@ -1,6 +1,7 @@
 // The heads-up display: the frame time (median of the last second), saying which it is: the
 // GPU time of the draw (a timer query) or the time from frame to frame with its fps; the last
-// shading time, slices, level, grid dims and texture memory; with the path-traced still on, its
+// shading time, slices, level, grid dims and texture memory; the scene's instances when it draws
+// one; with the path-traced still on, its
 // samples per pixel and size.
 import type { ViewStats } from '../../view/cloud-view.js';
 
@@ -15,6 +16,9 @@ export function formatHud(s: ViewStats): string {
     `slices   ${s.slices}${s.lod ? '  (half-res texture)' : ''}`,
     `grid     ${s.dims ? s.dims.join(' x ') : '-'}`,
     `texture  ${mb} MB`,
+    // The scene of clouds (docs/scene.md): instances are clouds x copies.
+    ...(s.scene ? [`scene    ${s.scene.instances} instance${s.scene.instances === 1 ? '' : 's'}${s.scene.impostors ? ` (${s.scene.impostors} as impostors)` : ''}`
+      + `${s.scene.shadings > 1 ? `, ${s.scene.shadings} shadings (turned copies)` : ''}`] : []),
     ...(s.pathtrace ? [`path tracer ${s.pathtrace.spp} spp${s.pathtrace.spp >= s.pathtrace.maxSpp ? ' (done)' : ''}  (${s.pathtrace.width} x ${s.pathtrace.height}, flat background)`] : []),
     ...(s.step ? [`step     ${s.step.time + 1} / ${s.step.times}${s.step.cached ? '  (shaded ahead)' : ''}`] : []),
   ].join('\n');
