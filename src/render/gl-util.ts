@@ -1,5 +1,6 @@
+// Thin WebGL2 helpers: compile/link with readable errors, a cache of uniform locations, and the
+// full-screen shaders' ray uniforms.
 import type { Rays } from './camera.js';
-// Thin WebGL2 helpers: compile/link with readable errors, and a cache of uniform locations.
 
 export class GLError extends Error {
   constructor(message: string) {

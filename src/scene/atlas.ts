@@ -174,7 +174,8 @@ export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, 
   const tiles: Tile[] = sources.flatMap((_, v) => clouds.map((c, t) => ({ label: c.label, bounds: c.bounds, start: blocks[t].start,
     size: blocks[t].size, offset: offsets[v * clouds.length + t], slot: slots[t] })));
   tiles.forEach((tile, ti) => {
-    const texels = sources[Math.floor(ti / Math.max(1, clouds.length))];
+    // The shading this tile copies from: the field's, or a turn's.
+    const shading = sources[Math.floor(ti / Math.max(1, clouds.length))];
     const [sx, sy, sz] = tile.size, [ox, oy, oz] = tile.offset, [x0, y0, z0] = tile.start;
     for (let k = 0; k < tile.slot[2]; k++) {
       for (let j = 0; j < tile.slot[1]; j++) {
@@ -183,9 +184,9 @@ export function buildAtlas(texels: Uint16Array, dims: readonly [number, number, 
         for (let i = 0; i < tile.slot[0]; i++, dst++) {
           const src = row + Math.min(i, sx - 1);
           const own = !labels || labels[src] === tile.label;
-          out[2 * dst] = own ? texels[2 * src] : 0;
-          out[2 * dst + 1] = texels[2 * src + 1];
-          if (channels === 6) for (let c = 0; c < 4; c++) out[2 * an + 4 * dst + c] = texels[2 * n + 4 * src + c];
+          out[2 * dst] = own ? shading[2 * src] : 0;
+          out[2 * dst + 1] = shading[2 * src + 1];
+          if (channels === 6) for (let c = 0; c < 4; c++) out[2 * an + 4 * dst + c] = shading[2 * n + 4 * src + c];
           if (flashOut) for (let c = 0; c < 4; c++) flashOut[4 * dst + c] = flashT![4 * src + c];
         }
       }

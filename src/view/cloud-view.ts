@@ -433,13 +433,14 @@ export class CloudView extends EventTarget {
     if (this.disposed || !this.info) return;
     const info = this.info;
     const time = Math.min(this.state.time, info.times - 1);
+    const turns = sceneTurns(this.state);
     try {
       const reply = await this.worker.request({ type: 'shade', ...shadeParams(this.state, info, time, job.half, this.aheadCount()),
         ...(this.gpuShading.wanted(this.state.model) ? { gpu: true }
           : this.state.ms === 'volume' && this.state.model !== 'thesis' ? { multiscatter: scattering(this.state, this.info.optics) } : {}),
         ...(SceneLayer.wantsClouds(this.state) && !this.gpuShading.wanted(this.state.model) ? { clouds: true } : {}),
         ...(this.state.flashes.length && this.state.model !== 'thesis' ? { flashes: this.state.flashes } : {}),
-        ...(sceneTurns(this.state).length && !this.gpuShading.wanted(this.state.model) ? { turns: sceneTurns(this.state) } : {}) });
+        ...(turns.length && !this.gpuShading.wanted(this.state.model) ? { turns } : {}) });
       if (reply.type !== 'shaded' || job.generation !== this.generation || this.disposed) return;
       if (!reply.half) this.lastFullShadeMs = reply.ms;
       if (!reply.half && !reply.cached) this.lastStepMs = reply.ms + reply.readMs;

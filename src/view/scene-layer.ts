@@ -29,8 +29,6 @@ export class SceneLayer {
   private placeKey = '';
   /** True while the last upload is drawn as a scene. */
   active = false;
-  /** How many clouds the shown field has (0: not labelled). */
-  cloudCount = 0;
   /** When far clouds become impostors and are captured again (the renderer reads this object). */
   readonly impostorOptions: ImpostorOptions = { ...IMPOSTOR_DEFAULTS };
 
@@ -43,9 +41,9 @@ export class SceneLayer {
 
   /** Takes a new upload (or the same one under a new state); returns whether the scene draws it. */
   update(upload: SceneUpload | null, s: ViewState): boolean {
-    this.cloudCount = upload?.clouds?.list.length ?? 0;
+    const cloudCount = upload?.clouds?.list.length ?? 0;
     const half = upload && upload.texels instanceof Uint16Array;
-    const split = s.clouds === 'split' || (s.clouds === 'auto' && this.cloudCount >= 2);
+    const split = s.clouds === 'split' || (s.clouds === 'auto' && cloudCount >= 2);
     const want = !!upload && !!half && upload.model !== 'thesis' && !upload.gpu && ((split && !!upload.clouds) || s.place.length > 0);
     this.active = want;
     if (!want || !upload) return false;
